@@ -141,14 +141,22 @@ def test_axis_design_round_trip(syn_designs):
 
 
 def test_formula_6_reproduces_the_lmi_closed_loop():
-    # One raw solve: the controller of (6) (before DC correction) satisfies the LMI's bound.
+    # One raw solve at the bound 1.5: the controller of (6), before the DC correction, must meet
+    # the bound the LMI certified, measured on a grid through python-control (not verify), and
+    # be stable (Definition 1). A wrong sign or factor in (6) breaks both.
     G = synthetic_lateral()
     W = paper_weight(2)
-    s = inverse.STRATEGIES[1]
-    K, rec = inverse.attempt(G, W, s)
-    assert K is not None, rec
-    assert rec["solver_status"] == "optimal"
-    assert rec["balanced_max_entry"] < rec["raw_max_entry"]
+    s = Strategy("frequency scaling 8, bound 1.5", freq_scale=8.0, gamma=1.5)
+    raw, rec = inverse.raw_inverse(G, W, s)
+    assert raw is not None, rec
+    Ak, Bk, Ck = raw
+    K = ct.ss(Ak, Bk, Ck, np.zeros((G.ninputs, G.noutputs)))
+    assert np.all(np.linalg.eigvals(Ak).real < 0)
+    g = independent_gamma(G, W, K, np.concatenate([[0.0], np.logspace(-5, 3, 4000)]))
+    assert g < 1.5
+    # the DC correction then brings it well below: what attempt returns is the corrected one
+    K2, _ = inverse.attempt(G, W, s)
+    assert independent_gamma(G, W, K2, np.logspace(-5, 3, 4000)) < g
 
 
 # --------------------------------------------------------------------------------------------
@@ -242,6 +250,23 @@ def test_failed_checks_are_named_with_their_figures(monkeypatch):
     with pytest.raises(DesignError) as exc:
         design_inverse(synthetic_lateral(), strategies=inverse.STRATEGIES[1:2])
     msg = str(exc.value)
-    assert "failed verification" in msg
+    assert "failed screening" in msg
     assert "diag_gain_error" in msg and "> 1e-07" in msg
     assert "gamma 0." in msg
+
+
+def test_screening_alone_never_accepts(monkeypatch):
+    # Candidates are screened with SLICOT alone; the one returned must also pass the sweeps.
+    # Make every sweep of the 50 Hz cascade read 5 % above SLICOT: screening passes, the full
+    # verification must refuse every candidate, and the error says so with the figures.
+    real = verify.discrete_gamma
+
+    def disagreeing(*args, **kwargs):
+        slicot, sweep, w = real(*args, **kwargs)
+        return slicot, (slicot * 1.05 if np.isfinite(sweep) else sweep), w
+
+    monkeypatch.setattr(verify, "discrete_gamma", disagreeing)
+    with pytest.raises(DesignError) as exc:
+        design_inverse(synthetic_lateral(), strategies=inverse.STRATEGIES[1:2])
+    msg = str(exc.value)
+    assert "failed verification" in msg and "50 Hz H-inf norms disagree" in msg

@@ -181,39 +181,30 @@ class Strategy:
 
 
 STRATEGIES: tuple[Strategy, ...] = (
-    Strategy("frequency scaling 5, input scaling at 60 rad/s", freq_scale=5.0,
-             input_scaling_radps=60.0),
     Strategy("frequency scaling 8", freq_scale=8.0),
     Strategy("frequency scaling 8, input scaling at 60 rad/s, solve-weight pole 0.05 rad/s",
              freq_scale=8.0, input_scaling_radps=60.0, weight_floor=0.05),
-    Strategy("frequency scaling 5, input scaling at 60 rad/s, solve-weight pole 0.05 rad/s",
-             freq_scale=5.0, input_scaling_radps=60.0, weight_floor=0.05),
-    Strategy("frequency scaling 5, eps 1e-8", freq_scale=5.0, eps=1e-8),
-    Strategy("frequency scaling 5", freq_scale=5.0),
-    Strategy("frequency scaling 5, input scaling at 60 rad/s, solve-weight pole 0.15 rad/s",
-             freq_scale=5.0, input_scaling_radps=60.0, weight_floor=0.15),
     Strategy("frequency scaling 10, input scaling at 60 rad/s", freq_scale=10.0,
              input_scaling_radps=60.0),
     Strategy("frequency scaling 5, LMI bound 1.05, eps 1e-6", freq_scale=5.0, gamma=1.05,
              eps=1e-6),
-    Strategy("frequency scaling 5, solve-weight pole 0.015 rad/s, eps 1e-6", freq_scale=5.0,
-             weight_floor=0.015, eps=1e-6),
-    Strategy("solve-weight pole 0.015 rad/s", weight_floor=0.015),
-    Strategy("frequency scaling 3, input scaling at 60 rad/s, solve-weight pole 0.15 rad/s",
-             freq_scale=3.0, input_scaling_radps=60.0, weight_floor=0.15),
-    Strategy("frequency scaling 5, LMI bound 1.15", freq_scale=5.0, gamma=1.15),
-    Strategy("design.md recipe as is (no frequency scaling)"),
 )
-"""Tried in order until one passes verification with γ < 1 continuous and γ_d < 1 as flown (then
-its bound is tightened, and up to :data:`POLISH_TRIES` more are tried while γ_d >
-:data:`GOOD_GAMMA_D`).
+"""The conditionings of the solve, tried in order (:func:`design_inverse`). Each is there because
+measurement needs it (docs/inverse.md, "Why these four"; ``benchmarks/bench_design.py --matrix``
+solves every conditioning at every bound on 39 conditions): the first alone gives a verified
+longitudinal design at 34 of 39 conditions and no lateral one; the second is the lateral axis's
+(39 of 39) and fails on the longitudinal one, whose phugoid sits in the band its relaxed weight
+stops weighting; the third and fourth rescue the longitudinal conditions the first misses. The
+14-entry ladder this replaces gave the same hit rate (39/39 both axes) with a higher
+longitudinal γ_d (median 0.815 against 0.808, ≤ 0.8 at 12 against 17 of 39).
 
 The LMI bound is only a means: a design is judged by its verified norm after the DC correction,
-which is often well below the bound (docs/inverse.md has the measurements behind this order)."""
+which is often well below the bound."""
 
 GOOD_GAMMA_D = 0.8
-"""Strategies are tried, and bounds tightened, until a candidate's 50 Hz γ_d as flown is at or
-below this (issue 11's goal); then the candidate with the smallest γ_d is kept."""
+"""Strategies are tried, and bounds tightened, until a candidate's screened 50 Hz γ_d as flown is
+at or below this (issue 11's goal); then the candidate with the smallest γ_d that passes the full
+verification is returned."""
 POLISH_TRIES = 2
 """At most this many strategies after the first that gives γ, γ_d < 1."""
 TIGHTEN_BOUNDS = (0.8, 0.65, 0.5)
@@ -223,7 +214,9 @@ with a numerical failure near the optimum, where S = Pf − Pg⁻¹ turns singul
 
 FALLBACK_BOUNDS = (1.3, 1.6, 2.0, 3.0)
 """LMI bounds tried (frequency scaling 5) if no strategy reaches γ < 1: the result must still
-meet the paper's 15 % Lemma-1 spec and is flagged ``meets_definition1 = False``."""
+meet the paper's 15 % Lemma-1 spec and is flagged ``meets_definition1 = False``. Never reached on
+this host's 39 measured conditions; kept for other hosts and weights, where it costs nothing
+unless every strategy has failed."""
 
 ACCEPTANCE: dict[str, tuple[float, float]] = {
     "definition 1 at 50 Hz": (1.0, 1.0),
@@ -287,8 +280,11 @@ def balance(K: ct.StateSpace) -> ct.StateSpace:
     return ct.ss(Kb.A, Kb.B, Kb.C, np.zeros_like(np.asarray(Kb.D)))
 
 
-def attempt(G: ct.StateSpace, W: ct.StateSpace, s: Strategy) -> tuple[ct.StateSpace | None, dict]:
-    """One solve with strategy ``s``: returns (balanced continuous Ḡ or None, a record)."""
+def raw_inverse(G: ct.StateSpace, W: ct.StateSpace, s: Strategy
+                ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray] | None, dict]:
+    """LMIs (7)–(8) under strategy ``s`` and formula (6), in G's own units and time: (Ak, Bk, Ck)
+    before the DC correction, or None, and a record. The LMI certifies ‖W(GḠ − I)‖∞ < the bound
+    of ``s`` for this Ḡ (with the solve weight if ``s`` moves W's pole)."""
     rec: dict[str, Any] = s.describe()
     t0 = time.perf_counter()
     m = G.ninputs
@@ -310,8 +306,23 @@ def attempt(G: ct.StateSpace, W: ct.StateSpace, s: Strategy) -> tuple[ct.StateSp
         return None, rec
     try:
         Ak, Bk, Ck = controller_from_lmi(Pt, X)
-        Ck = Su @ Ck  # undo the input scaling
-        Ak, Bk = Ak * a, Bk * a  # undo the frequency scaling
+    except np.linalg.LinAlgError as exc:
+        rec["outcome"] = f"formula (6) failed ({exc})"
+        return None, rec
+    # undo the input scaling on Ck and the frequency scaling on Ak, Bk
+    return (Ak * a, Bk * a, Su @ Ck), rec
+
+
+def attempt(G: ct.StateSpace, W: ct.StateSpace, s: Strategy) -> tuple[ct.StateSpace | None, dict]:
+    """One solve with strategy ``s`` (:func:`raw_inverse`), DC-corrected and balanced: returns
+    (continuous Ḡ or None, a record)."""
+    t0 = time.perf_counter()
+    raw, rec = raw_inverse(G, W, s)
+    if raw is None:
+        return None, rec
+    Ak, Bk, Ck = raw
+    m = G.ninputs
+    try:
         rec["raw_max_entry"] = float(max(np.abs(Ak).max(), np.abs(Bk).max(), np.abs(Ck).max()))
         if np.any(np.linalg.eigvals(Ak).real >= 0):
             rec["outcome"] = "formula (6) gave an unstable Ak"
@@ -405,26 +416,27 @@ class _Candidate:
 
 def _try(G: ct.StateSpace, W: ct.StateSpace, s: Strategy, order: int,
          records: list[dict]) -> _Candidate | None:
-    """One attempt, verified (spec checks only); its record is appended to ``records``."""
+    """One attempt, screened (SLICOT norms, stability, order, D = 0, the Lemma-1 spec; no
+    sweeps); its record is appended to ``records``."""
     K, rec = attempt(G, W, s)
     records.append(rec)
     if K is None:
         return None
-    t_verify = time.perf_counter()
+    t_screen = time.perf_counter()
     Kd = verify.discretize_inverse(K)
-    v = verify.check_design(G, W, K, Kd, order=order, gamma_max=np.inf, spec=SPEC)
+    v = verify.check_design(G, W, K, Kd, order=order, gamma_max=np.inf, spec=SPEC, sweep=False)
     rec["gamma"] = v.gamma
     rec["gamma_discrete"] = v.gamma_discrete
     rec["failures"] = v.failures
-    rec["outcome"] = "checks passed" if v.ok else "failed verification"
-    rec["verify_time_s"] = time.perf_counter() - t_verify
+    rec["outcome"] = "screened" if v.ok else "failed screening"
+    rec["screen_time_s"] = time.perf_counter() - t_screen
     return _Candidate(K, Kd, v, rec) if v.ok else None
 
 
 def _tightened(G: ct.StateSpace, W: ct.StateSpace, s: Strategy, first: _Candidate, order: int,
                records: list[dict]) -> list[_Candidate]:
     """``first`` and the candidates of ``s`` at the lower bounds :data:`TIGHTEN_BOUNDS`, for as
-    long as γ_d > :data:`GOOD_GAMMA_D` and each solves, verifies with γ < 1 and lowers γ_d."""
+    long as γ_d > :data:`GOOD_GAMMA_D` and each solves, screens with γ < 1 and lowers γ_d."""
     out = [first]
     for bound in (b for b in TIGHTEN_BOUNDS if b < s.gamma):
         if out[-1].v.gamma_discrete <= GOOD_GAMMA_D:
@@ -439,7 +451,7 @@ def _tightened(G: ct.StateSpace, W: ct.StateSpace, s: Strategy, first: _Candidat
 
 def _search(G: ct.StateSpace, W: ct.StateSpace, strategies: tuple[Strategy, ...], order: int,
             records: list[dict]) -> list[_Candidate]:
-    """Every verified candidate of the strategies tried (docs/inverse.md, "The strategy")."""
+    """Every screened candidate of the strategies tried (docs/inverse.md, "The search")."""
     found: list[_Candidate] = []
     extra = 0
     for s in strategies:
@@ -462,6 +474,31 @@ def _search(G: ct.StateSpace, W: ct.StateSpace, strategies: tuple[Strategy, ...]
     return found
 
 
+def _verified(G: ct.StateSpace, W: ct.StateSpace, found: list[_Candidate], order: int
+              ) -> tuple[_Candidate, verify.Verification, str] | None:
+    """The screened candidate of the best tier (:data:`ACCEPTANCE`), smallest γ_d within it,
+    that passes the full verification (:func:`verify.check_design`: SLICOT and sweeps agreeing,
+    the Lemma-1 spec) *in that tier*, judged on the full figures. A candidate that the full
+    check demotes is kept in reserve; failures are put in the candidates' records."""
+    tiers = list(ACCEPTANCE)
+    reserve: list[tuple[_Candidate, verify.Verification, str]] = []
+    for c in sorted(found, key=lambda c: (tiers.index(c.tier), c.v.gamma_discrete)):
+        t = time.perf_counter()
+        v = verify.check_design(G, W, _label(c.K, G), _label(c.Kd, G, c.Kd.dt), order=order,
+                                gamma_max=np.inf, spec=SPEC)
+        c.rec["verify_time_s"] = time.perf_counter() - t
+        c.rec.update(gamma=v.gamma, gamma_discrete=v.gamma_discrete, failures=v.failures)
+        if not v.ok:
+            c.rec["outcome"] = "failed verification"
+            continue
+        tier = acceptance_tier(v.gamma, v.gamma_discrete)
+        if tier == c.tier:
+            return c, v, tier
+        c.rec["outcome"] = f"verified, demoted to '{tier}'"
+        reserve.append((c, v, tier))
+    return min(reserve, key=lambda r: (tiers.index(r[2]), r[1].gamma_discrete), default=None)
+
+
 def _no_design_message(records: list[dict]) -> str:
     lines = []
     for r in records:
@@ -476,13 +513,14 @@ def design_inverse(G: ct.StateSpace, W: ct.StateSpace | None = None,
                    strategies: tuple[Strategy, ...] = STRATEGIES) -> AxisDesign:
     """The verified full-order right inverse of (G, W) (Definition 1, LMIs (7)–(8), formula (6)).
 
-    ``W`` defaults to the paper's (13)/(14). Every candidate is checked independently
-    (:func:`verify.check_design`: stable, D = 0, order n_G + n_W, SLICOT and sweep norms agree,
-    continuous and for the 50 Hz cascade as flown, Tustin Ḡ stable, Lemma-1 figures over 0–2 rad/s
-    ≤ 15 %). Strategies are tried in order; one that gives γ < 1 and γ_d < 1 has its LMI bound
-    tightened (:data:`TIGHTEN_BOUNDS`); the search stops once a candidate has γ_d ≤
-    :data:`GOOD_GAMMA_D` or :data:`POLISH_TRIES` more strategies were tried. The candidate of the
-    best acceptance tier (:data:`ACCEPTANCE`) with the smallest γ_d as flown is returned:
+    ``W`` defaults to the paper's (13)/(14). Every candidate is screened (stable, D = 0, order
+    n_G + n_W, SLICOT norms continuous and for the 50 Hz cascade as flown, Tustin Ḡ stable,
+    Lemma-1 figures over 0–2 rad/s ≤ 15 %). Strategies are tried in order; one that gives γ < 1
+    has its LMI bound tightened (:data:`TIGHTEN_BOUNDS`); the search stops once a candidate has
+    γ_d ≤ :data:`GOOD_GAMMA_D` or :data:`POLISH_TRIES` more strategies were tried. The candidate
+    of the best acceptance tier (:data:`ACCEPTANCE`) with the smallest γ_d as flown that passes
+    the full, independent verification (:func:`verify.check_design`: SLICOT and the sweeps agree
+    within 1 %, continuous and as flown) is returned:
 
     1. ``"definition 1 at 50 Hz"``: γ < 1 and γ_d < 1;
     2. ``"definition 1"``: γ < 1;
@@ -497,17 +535,13 @@ def design_inverse(G: ct.StateSpace, W: ct.StateSpace | None = None,
     order = G.nstates + W.nstates
     records: list[dict] = []
     found = _search(G, W, strategies, order, records)
-    if not found:
+    chosen = _verified(G, W, found, order)
+    if chosen is None:
         raise DesignError(_no_design_message(records))
-    tiers = list(ACCEPTANCE)
-    chosen = min(found, key=lambda c: (tiers.index(c.tier), c.v.gamma_discrete))
-    acceptance = chosen.tier
-    chosen.rec["accepted"] = acceptance
-    Gbar, Gbar_d = _label(chosen.K, G), _label(chosen.Kd, G, chosen.Kd.dt)
-    # Re-verify what is returned, with the thresholds of its acceptance tier.
-    gmax, gdmax = ACCEPTANCE[acceptance]
-    v = verify.verify_design(G, W, Gbar, Gbar_d, order=order, gamma_max=gmax, gamma_d_max=gdmax,
-                             spec=SPEC)
+    c, v, acceptance = chosen
+    c.rec["outcome"] = "checks passed"  # the full verification, with its tier's thresholds
+    c.rec["accepted"] = acceptance
+    Gbar, Gbar_d = _label(c.K, G), _label(c.Kd, G, c.Kd.dt)
     return AxisDesign(
         plant=G,
         weight=W,

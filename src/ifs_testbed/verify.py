@@ -212,19 +212,22 @@ def discrete_hinf_slicot(E: ct.StateSpace) -> float:
     return float(ct.norm(Ec, "inf"))
 
 
-def discrete_gamma(G: ct.StateSpace, W: ct.StateSpace, Gbar_d: ct.StateSpace, dt: float = DT
-                   ) -> tuple[float, float, float]:
+def discrete_gamma(G: ct.StateSpace, W: ct.StateSpace, Gbar_d: ct.StateSpace, dt: float = DT,
+                   sweep: bool = True) -> tuple[float, float, float]:
     """γ_d = ‖W_d(Q_d − I)‖∞ of the 50 Hz cascade as flown, two ways.
 
     Returns (SLICOT ab13dd, :func:`discrete_hinf_slicot`; a sweep over the unit circle up to Nyquist
     whose grid holds every pole's frequency, refined at the peak; its ω_peak). Compare the two
-    with :func:`norms_agree`. An unstable cascade gives inf.
+    with :func:`norms_agree`. An unstable cascade gives inf. ``sweep=False`` leaves the sweep out
+    (NaN): a screening figure, not a verification.
     """
     E = discrete_error_system(G, W, Gbar_d, dt)
     if E.nstates and np.abs(np.linalg.eigvals(E.A)).max() >= 1.0:
         return float("inf"), float("inf"), float("nan")
-    sweep, w_peak = sweep_norm(E)
-    return discrete_hinf_slicot(E), sweep, w_peak
+    if not sweep:
+        return discrete_hinf_slicot(E), float("nan"), float("nan")
+    peak, w_peak = sweep_norm(E)
+    return discrete_hinf_slicot(E), peak, w_peak
 
 
 # ----------------------------------------------------------------------------------------------
@@ -266,6 +269,7 @@ def check_design(
     gamma_d_max: float | None = None,
     spec: float | None = None,
     dt: float = DT,
+    sweep: bool = True,
 ) -> Verification:
     """Every independent check on one design; returns the figures and what failed (no raise).
 
@@ -275,6 +279,10 @@ def check_design(
     1 % and are < ``gamma_d_max`` (default ``gamma_max``); if ``spec`` is given, every Lemma-1
     figure over 0–2 rad/s, continuous and as flown, is ≤ ``spec``, and the band's figures also
     carry Lemma 1 (3)'s phase bound arcsin(spec) beside the measured phase.
+
+    ``sweep=False`` is a *screen*, not a verification: SLICOT alone (the sweeps, 90 % of the cost,
+    and their agreement checks are left out). :mod:`inverse` screens candidates with it and fully
+    checks the one it returns.
     """
     gamma_d_max = gamma_max if gamma_d_max is None else gamma_d_max
     failures: list[str] = []
@@ -297,17 +305,17 @@ def check_design(
         return Verification(nan, nan, nan, nan, nan, nan, Gbar.nstates, max_re, nan, {}, failures)
 
     gamma, g_sweep, w_peak = _gamma_checked(error_system(G, W, Gbar), max_re < 0, gamma_max,
-                                            failures)
+                                            failures, sweep)
     if Gbar_d is None:
         Gbar_d = discretize_inverse(Gbar, dt)
     zabs = np.abs(np.linalg.eigvals(Gbar_d.A)).max() if Gbar_d.nstates else 0.0
     if zabs >= 1.0:
         failures.append(f"discrete inverse is unstable (|pole| {zabs:.6g})")
-    gd_slicot, gd_sweep, w_d = discrete_gamma(G, W, Gbar_d, dt)
-    if not norms_agree(gd_slicot, gd_sweep):
+    gd_slicot, gd_sweep, w_d = discrete_gamma(G, W, Gbar_d, dt, sweep)
+    if sweep and not norms_agree(gd_slicot, gd_sweep):
         failures.append(f"50 Hz H-inf norms disagree: SLICOT {gd_slicot:.4g}, sweep "
                         f"{gd_sweep:.4g} (must be within 1 %)")
-    g_d = max(gd_slicot, gd_sweep)
+    g_d = max(gd_slicot, gd_sweep) if sweep else gd_slicot
     if not g_d < gamma_d_max:
         failures.append(f"50 Hz gamma (as flown) = {g_d:.4g}, not < {gamma_d_max:g}")
     lemma = _lemma_checked(ct.series(Gbar, G), discrete_cascade(G, Gbar_d, dt), spec, failures)
@@ -327,14 +335,20 @@ def check_design(
 
 
 def _gamma_checked(E: ct.StateSpace, stable: bool, gamma_max: float,
-                   failures: list[str]) -> tuple[float, float, float]:
+                   failures: list[str], sweep: bool = True) -> tuple[float, float, float]:
     """γ = ‖E‖∞ by SLICOT and by the sweep (inf if the inverse is unstable); records a
-    disagreement beyond 1 % or γ ≥ ``gamma_max`` in ``failures``. Returns (γ, sweep, ω_peak)."""
-    if stable:
+    disagreement beyond 1 % or γ ≥ ``gamma_max`` in ``failures``. Returns (γ, sweep, ω_peak);
+    without ``sweep``, SLICOT alone (sweep and ω_peak NaN)."""
+    if not stable:
+        g_slicot, g_sweep, w_peak = float("inf"), float("inf"), float("nan")
+    elif not sweep:
+        g_slicot = float(ct.norm(E, "inf"))
+        if not g_slicot < gamma_max:
+            failures.append(f"||W(G Gbar - I)||inf = {g_slicot:.4g}, not < {gamma_max:g}")
+        return g_slicot, float("nan"), float("nan")
+    else:
         g_slicot = float(ct.norm(E, "inf"))
         g_sweep, w_peak = sweep_norm(E)
-    else:
-        g_slicot, g_sweep, w_peak = float("inf"), float("inf"), float("nan")
     if not norms_agree(g_slicot, g_sweep):
         failures.append(
             f"H-inf norms disagree: SLICOT {g_slicot:.4g}, sweep {g_sweep:.4g} (must be within 1 %)"
