@@ -156,3 +156,20 @@ def test_corrupted_designs_are_caught(lat):
     Kd = lat.inverse_discrete
     with pytest.raises(DesignError, match="50 Hz gamma"):
         verify.verify_design(G, W, K, ct.ss(Kd.A, Kd.B, 1.1 * Kd.C, 1.1 * Kd.D, Kd.dt))
+
+
+def test_slicot_reads_the_low_frequency_peak_of_the_real_design(session_design):
+    # The longitudinal 50 Hz error system of the nominal design peaks at ≈ 0.04 rad/s, beside a
+    # weight pole at 0.0015 rad/s and inverse poles near 100 rad/s. ab13dd on the realization as
+    # built under-read it by 5·10⁻⁴ (and by 1.1 % at 70 m/s, 0 m, which made designs fail the
+    # 1 % agreement); on the balanced realization it must agree with a fine grid of
+    # python-control's own frequency response to 1e-5.
+    d = session_design.longitudinal
+    E = verify.discrete_error_system(d.plant, d.weight, d.inverse_discrete)
+    slicot = verify.discrete_hinf_slicot(E)
+    _, w_peak = verify.sweep_norm(E)
+    w = np.concatenate([np.linspace(w_peak * 0.5, w_peak * 2.0, 4001), np.logspace(-5, 2, 3000)])
+    H = ct.frequency_response(E, w).frdata
+    grid_peak = max(np.linalg.norm(H[:, :, k], 2) for k in range(len(w)))
+    assert slicot == pytest.approx(grid_peak, rel=1e-5)
+    assert slicot >= grid_peak * (1 - 1e-9)  # a norm is never below a point of its response

@@ -98,8 +98,23 @@ def sweep_norm(
     return best, w_best
 
 
+def slicot_hinf(sys: ct.StateSpace) -> float:
+    """‖sys‖∞ of a stable continuous system by SLICOT ab13dd (``control.norm(·, 'inf')``), on a
+    balanced realization of it (a similarity, so the norm is the same). On the error systems of
+    this problem, whose poles span 0.0015–100 rad/s and whose weight has a DC gain of 10⁴, ab13dd
+    on the realization as built misses a low-frequency peak: measured 0.8543 (peak at 0.10 rad/s)
+    against 0.8638 at 0.031 rad/s that a sweep and ``control.frequency_response`` both read; on
+    the balanced realization it gives 0.86375, within 5·10⁻⁷ of them."""
+    try:
+        balanced = ct.balred(sys, sys.nstates, method="truncate") if sys.nstates else sys
+    except Exception:  # slycot's own error types: a realization it cannot balance
+        balanced = sys
+    return float(ct.norm(balanced, "inf"))
+
+
 def hinf_norm(sys: ct.StateSpace) -> tuple[float, float]:
-    """‖sys‖∞ two ways: (SLICOT ab13dd via ``control.norm(sys, 'inf')``, dense sweep).
+    """‖sys‖∞ two ways: (SLICOT ab13dd, :func:`slicot_hinf` or :func:`discrete_hinf_slicot`;
+    dense sweep).
 
     Continuous sweep over 1e-5…1e3 rad/s (and ω = 0); discrete over the unit circle up to Nyquist.
     Compare them with :func:`norms_agree`. An unstable system has an infinite norm: both are inf.
@@ -108,7 +123,7 @@ def hinf_norm(sys: ct.StateSpace) -> tuple[float, float]:
     unstable = np.any(np.abs(poles) >= 1.0) if is_discrete(sys) else np.any(poles.real >= 0)
     if unstable:
         return float("inf"), float("inf")
-    slicot = float(ct.norm(sys, "inf"))
+    slicot = discrete_hinf_slicot(sys) if is_discrete(sys) else slicot_hinf(sys)
     sweep, _ = sweep_norm(sys)
     return slicot, sweep
 
@@ -196,20 +211,23 @@ def discrete_error_system(G: ct.StateSpace, W: ct.StateSpace, Gbar_d: ct.StateSp
     return ct.series(E, ct.sample_system(W, dt, method="zoh"))
 
 
-def discrete_hinf_slicot(E: ct.StateSpace) -> float:
-    """‖E‖∞ of a stable discrete system by SLICOT ab13dd, on its bilinear image
-    E_c(s) = E((1 + sT/2)/(1 − sT/2)), which maps the unit circle onto the imaginary axis and so
-    has the same H∞ norm. ab13dd on the discrete realization itself loses accuracy when poles sit
-    at 1 − 3·10⁻⁵ (the weight's 0.0015 rad/s pole at 50 Hz): measured 0.7904 against a sweep's
-    0.7986 on a longitudinal cascade, where the bilinear image gives 0.7982."""
+def bilinear_image(E: ct.StateSpace) -> ct.StateSpace:
+    """The continuous E_c(s) = E((1 + sT/2)/(1 − sT/2)) of a discrete E: the unit circle maps onto
+    the imaginary axis, so E_c has E's H∞ norm (and is stable if E is)."""
     T = float(E.dt)
     A, B, C, D = (np.asarray(M, dtype=float) for M in (E.A, E.B, E.C, E.D))
-    if A.shape[0] == 0:
-        return float(np.linalg.norm(D, 2))
     M = np.linalg.inv(A + np.eye(A.shape[0]))
     k = np.sqrt(4.0 / T)
-    Ec = ct.ss((2.0 / T) * M @ (A - np.eye(A.shape[0])), k * M @ B, k * C @ M, D - C @ M @ B)
-    return float(ct.norm(Ec, "inf"))
+    return ct.ss((2.0 / T) * M @ (A - np.eye(A.shape[0])), k * M @ B, k * C @ M, D - C @ M @ B)
+
+
+def discrete_hinf_slicot(E: ct.StateSpace) -> float:
+    """‖E‖∞ of a stable discrete system by SLICOT ab13dd on its :func:`bilinear_image`, balanced
+    (:func:`slicot_hinf`). ab13dd on the discrete realization itself loses accuracy when poles sit
+    at 1 − 3·10⁻⁵ (the weight's 0.0015 rad/s pole at 50 Hz)."""
+    if E.nstates == 0:
+        return float(np.linalg.norm(np.asarray(E.D, dtype=float), 2))
+    return slicot_hinf(bilinear_image(E))
 
 
 def discrete_gamma(G: ct.StateSpace, W: ct.StateSpace, Gbar_d: ct.StateSpace, dt: float = DT,
@@ -342,12 +360,12 @@ def _gamma_checked(E: ct.StateSpace, stable: bool, gamma_max: float,
     if not stable:
         g_slicot, g_sweep, w_peak = float("inf"), float("inf"), float("nan")
     elif not sweep:
-        g_slicot = float(ct.norm(E, "inf"))
+        g_slicot = slicot_hinf(E)
         if not g_slicot < gamma_max:
             failures.append(f"||W(G Gbar - I)||inf = {g_slicot:.4g}, not < {gamma_max:g}")
         return g_slicot, float("nan"), float("nan")
     else:
-        g_slicot = float(ct.norm(E, "inf"))
+        g_slicot = slicot_hinf(E)
         g_sweep, w_peak = sweep_norm(E)
     if not norms_agree(g_slicot, g_sweep):
         failures.append(
