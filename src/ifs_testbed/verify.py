@@ -104,9 +104,15 @@ def slicot_hinf(sys: ct.StateSpace) -> float:
     this problem, whose poles span 0.0015–100 rad/s and whose weight has a DC gain of 10⁴, ab13dd
     on the realization as built misses a low-frequency peak: measured 0.8543 (peak at 0.10 rad/s)
     against 0.8638 at 0.031 rad/s that a sweep and ``control.frequency_response`` both read; on
-    the balanced realization it gives 0.86375, within 5·10⁻⁷ of them."""
+    the balanced realization it gives 0.86375, within 5·10⁻⁷ of them. A non-minimal ``sys`` is
+    balanced at its minimal order (the states dropped have zero Hankel singular values and do not
+    change the norm)."""
+    import warnings
+
     try:
-        balanced = ct.balred(sys, sys.nstates, method="truncate") if sys.nstates else sys
+        with warnings.catch_warnings():  # slycot's note that it balanced at the minimal order
+            warnings.simplefilter("ignore")
+            balanced = ct.balred(sys, sys.nstates, method="truncate") if sys.nstates else sys
     except Exception:  # slycot's own error types: a realization it cannot balance
         balanced = sys
     return float(ct.norm(balanced, "inf"))
