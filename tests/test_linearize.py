@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 from ifs_testbed.condition import NOMINAL, FlightCondition
+from ifs_testbed.controllers.base import AttitudeFeedback
 from ifs_testbed.errors import TrimError
 from ifs_testbed.host import T_ENGINE_S, TORQUE_PCT_PER_MM, Host, trim_commands
 from ifs_testbed.linearize import STEPS, coupling, linearize
-from ifs_testbed.plant import feedback_commands, plants, plants_at
+from ifs_testbed.plant import plants, plants_at
 from ifs_testbed.trim import trim
 
 CONDITIONS = [NOMINAL, FlightCondition(65.0, 2000.0), FlightCondition(73.0, 2500.0)]
@@ -108,18 +109,16 @@ def _fly(tp, index: int | None, amount: float, seconds: float = 20.0) -> np.ndar
     base = np.array(trim_commands(tp))
     n = round(seconds / 0.02)
     y = np.empty((n + 1, 5))
+    law = AttitudeFeedback(tp.theta_rad)  # the feedbacks (11)-(12) as the loop applies them
     for k in range(n + 1):
         u, w, th, v, ph, _ = host.read_matched()
         y[k] = (u - tp.u_mps, w - tp.w_mps, math.degrees(th - tp.theta_rad), v, math.degrees(ph))
         if k == n:
             break
-        de_fb, da_fb = feedback_commands(th - tp.theta_rad, ph)
         cmd = base.copy()
-        cmd[0] += de_fb
-        cmd[3] += da_fb
         if index is not None:
             cmd[index] += amount
-        host.set_commands_fast(cmd)
+        host.set_commands_fast(np.asarray(law(k, cmd, (u, w, th, v, ph))))
         host.step(2)
     return y
 

@@ -11,11 +11,12 @@ import pytest
 
 from ifs_testbed import cli, ssjson
 from ifs_testbed.condition import NOMINAL, FlightCondition
+from ifs_testbed.controllers.base import AttitudeFeedback
 from ifs_testbed.errors import PlantError
 from ifs_testbed.host import K_DLC, T_AILERON_S, T_DLC_S, T_ELEVATOR_S, T_POWER_LEVER_S, T_RUDDER_S
 from ifs_testbed.inverse import check_plant
 from ifs_testbed.modes import modes
-from ifs_testbed.plant import feedback_commands, plants_at, transmission_zeros
+from ifs_testbed.plant import plants_at, transmission_zeros
 
 
 @pytest.fixture(scope="module")
@@ -39,14 +40,16 @@ PAPER_K_THETA, PAPER_K_PHI = 0.3, 0.2  # eqs. (11) δe_c = 0.3θ, (12) δa_c = 0
 
 def test_feedback_gains_and_signs(P):
     """The gains closed inside G are the paper's: the actuator rows of A carry K/T on θ and φ
-    (δė = (δe_c + Kθ θ − δe)/T_e), and feedback_commands returns K·deviation with its sign."""
+    (δė = (δe_c + Kθ θ − δe)/T_e), and the loop's law adds K·deviation from trim with its sign."""
     lon, lat = P.longitudinal, P.lateral
     i = {n: k for k, n in enumerate(lon.state_labels)}
     assert lon.A[i["de"], i["theta"]] * T_ELEVATOR_S == pytest.approx(PAPER_K_THETA, rel=1e-12)
     j = {n: k for k, n in enumerate(lat.state_labels)}
     assert lat.A[j["da"], j["phi"]] * T_AILERON_S == pytest.approx(PAPER_K_PHI, rel=1e-12)
-    assert feedback_commands(0.1, -0.2) == pytest.approx((0.1 * PAPER_K_THETA,
-                                                          -0.2 * PAPER_K_PHI), rel=1e-12)
+    law = AttitudeFeedback(theta0=0.05)  # commands (δe_c, δDLC_c, δpl_c, δa_c, δr_c) then (u, w,
+    out = law(0, (1.0, 2.0, 3.0, 4.0, 5.0), (66.0, 3.0, 0.15, 0.5, -0.2))  # θ, v, φ) of the host
+    assert out == pytest.approx((1.0 + 0.1 * PAPER_K_THETA, 2.0, 3.0, 4.0 - 0.2 * PAPER_K_PHI, 5.0),
+                                rel=1e-12)
 
 
 def _interconnected(P):

@@ -41,11 +41,6 @@ FEEDBACKS = (("theta", "de_c", K_THETA), ("phi", "da_c", K_PHI))
 """The feedbacks (11)-(12) as (state, command input, gain): command += gain · state."""
 
 
-def feedback_commands(theta_dev_rad: float, phi_dev_rad: float) -> tuple[float, float]:
-    """The feedbacks (11)-(12) on the attitude deviations from trim: (δe_fb, δa_fb) in rad."""
-    return K_THETA * theta_dev_rad, K_PHI * phi_dev_rad
-
-
 def feedback_gain(G: ct.StateSpace) -> np.ndarray:
     """F (inputs × states) of the feedbacks (11)-(12) inside ``G``, found by state and input
     label: G's dynamics are A = A_open + B·F. Zero for a plant without θ/δe_c or φ/δa_c."""
