@@ -192,7 +192,7 @@ STRATEGIES: tuple[Strategy, ...] = (
 """The conditionings of the solve, tried in order (:func:`design_inverse`). Each is there because
 measurement needs it (docs/inverse.md, "Why these four"; ``benchmarks/bench_design.py --matrix``
 solves every conditioning at every bound on 39 conditions): the first alone gives a verified
-longitudinal design at 34 of 39 conditions (3 lateral); the second is the lateral axis's (39 of
+longitudinal design at 37 of 39 conditions (3 lateral); the second is the lateral axis's (39 of
 39) and gives no longitudinal design at its bound 1, the phugoid sitting in the band its relaxed
 weight stops weighting; the third and fourth rescue the longitudinal conditions the first
 misses. The 14-entry ladder this replaces gave the same hit rate (39/39 both axes) with a
