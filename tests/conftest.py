@@ -45,6 +45,32 @@ def session_design():
 
 
 @pytest.fixture(scope="session")
+def design_cache(tmp_path_factory):
+    """A campaign design cache holding the nominal design, made once per session
+    (``runs.ensure_design``); campaigns copy it with :func:`campaign_dir`."""
+    from ifs_testbed.condition import NOMINAL
+    from ifs_testbed.runs import ensure_design
+
+    cache = tmp_path_factory.mktemp("designs")
+    ensure_design(NOMINAL, cache)
+    return cache
+
+
+@pytest.fixture
+def campaign_dir(tmp_path, design_cache):
+    """``campaign_dir(name)``: a fresh output directory under ``tmp_path`` whose design cache is a
+    copy of :func:`design_cache`, so a campaign or study there reuses the nominal design."""
+    import shutil
+
+    def make(name: str):
+        out = tmp_path / name
+        shutil.copytree(design_cache, out / "designs")
+        return out
+
+    return make
+
+
+@pytest.fixture(scope="session")
 def session_design_file(session_design, tmp_path_factory):
     from ifs_testbed.design import save_design
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -31,26 +30,12 @@ PAPER_ONLY = {"inverses": ("lmi",), "controllers": ("feedforward",)}
 PAPER_ONLY_CLI = ("--inverses", "lmi", "--controllers", "feedforward")
 
 
-@pytest.fixture(scope="module")
-def design_cache(tmp_path_factory) -> Path:
-    """One nominal design, shared by the campaigns below (copied into each campaign's cache)."""
-    cache = tmp_path_factory.mktemp("designs")
-    ensure_design(NOMINAL, cache)
-    return cache
-
-
-def _new_campaign_dir(tmp_path: Path, design_cache: Path, name: str) -> Path:
-    out = tmp_path / name
-    shutil.copytree(design_cache, out / "designs")
-    return out
-
-
 def _snapshot(run_dir: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(run_dir.iterdir())}
 
 
-def test_campaign_writes_report_metrics_and_every_run(tmp_path, design_cache):
-    out = _new_campaign_dir(tmp_path, design_cache, "c")
+def test_campaign_writes_report_metrics_and_every_run(campaign_dir):
+    out = campaign_dir("c")
     result = run_campaign(out, workers=2, duration_s=SHORT_S, progress=False)
     assert not result.failed, [o.error for o in result.failed]
     configs = len(DEFAULT_INVERSES) * len(DEFAULT_CONTROLLERS)
@@ -84,8 +69,8 @@ def test_campaign_writes_report_metrics_and_every_run(tmp_path, design_cache):
     assert {o.spec.run_id: _snapshot(o.path) for o in again.outcomes} == before
 
 
-def test_kill_minus_9_then_resume_keeps_finished_runs(tmp_path, design_cache):
-    out = _new_campaign_dir(tmp_path, design_cache, "k")
+def test_kill_minus_9_then_resume_keeps_finished_runs(campaign_dir):
+    out = campaign_dir("k")
     cmd = [sys.executable, "-m", "ifs_testbed.cli", "campaign", "--out", str(out),
            "--workers", "1", "--duration", str(SHORT_S), "--no-progress", *PAPER_ONLY_CLI]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL,
@@ -117,11 +102,11 @@ def test_kill_minus_9_then_resume_keeps_finished_runs(tmp_path, design_cache):
     assert not (out / ".partial").exists() or not any((out / ".partial").iterdir())
 
 
-def test_two_campaigns_give_identical_time_histories(tmp_path, design_cache):
-    a = run_campaign(_new_campaign_dir(tmp_path, design_cache, "a"), workers=1,
+def test_two_campaigns_give_identical_time_histories(campaign_dir):
+    a = run_campaign(campaign_dir("a"), workers=1,
                      targets=["jetstar"], scenarios=["elevator-doublet", "turn"],
                      duration_s=SHORT_S, progress=False, **PAPER_ONLY)
-    b = run_campaign(_new_campaign_dir(tmp_path, design_cache, "b"), workers=2,
+    b = run_campaign(campaign_dir("b"), workers=2,
                      targets=["jetstar"], scenarios=["elevator-doublet", "turn"],
                      duration_s=SHORT_S, progress=False, **PAPER_ONLY)
     for oa, ob in zip(a.outcomes, b.outcomes, strict=True):
@@ -129,10 +114,10 @@ def test_two_campaigns_give_identical_time_histories(tmp_path, design_cache):
         assert (oa.path / csv).read_bytes() == (ob.path / csv).read_bytes()
 
 
-def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path, design_cache):
+def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path, campaign_dir):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "broken"\n[longitudinal\n')  # TOML syntax error
-    out = _new_campaign_dir(tmp_path, design_cache, "f")
+    out = campaign_dir("f")
     result = run_campaign(out, workers=1, targets=["b747", str(bad)],
                           scenarios=["rudder-doublet"], duration_s=SHORT_S, progress=False,
                           **PAPER_ONLY)
@@ -141,11 +126,11 @@ def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path, design_cache)
     assert "Failed runs" in (out / "report.md").read_text()
 
 
-def test_campaign_through_a_dask_local_cluster(tmp_path, design_cache):
+def test_campaign_through_a_dask_local_cluster(campaign_dir):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address=None) as cluster:
-        result = run_campaign(_new_campaign_dir(tmp_path, design_cache, "d"),
+        result = run_campaign(campaign_dir("d"),
                               scheduler=cluster.scheduler_address, targets=["b747"],
                               scenarios=["elevator-doublet"], duration_s=SHORT_S,
                               progress=False, **PAPER_ONLY)

@@ -5,7 +5,6 @@ inside a run."""
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 from concurrent.futures import Executor, ThreadPoolExecutor
 from pathlib import Path
@@ -16,25 +15,10 @@ import pytest
 
 from ifs_testbed import dispersion
 from ifs_testbed.cli import main
-from ifs_testbed.condition import NOMINAL
 from ifs_testbed.controllers import CONTROLLERS
 from ifs_testbed.montecarlo import JUDGED, run_montecarlo, sensitivity, statistics
-from ifs_testbed.runs import ensure_design
 
 SHORT_S = 3.0
-
-
-@pytest.fixture(scope="module")
-def design_cache(tmp_path_factory) -> Path:
-    cache = tmp_path_factory.mktemp("designs")
-    ensure_design(NOMINAL, cache)
-    return cache
-
-
-def _out(tmp_path: Path, design_cache: Path, name: str) -> Path:
-    out = tmp_path / name
-    shutil.copytree(design_cache, out / "designs")
-    return out
 
 
 # --------------------------------------------------------------------------- known answers
@@ -98,8 +82,8 @@ def test_partial_rank_correlation_finds_two_drivers_acting_at_once():
 
 
 @pytest.mark.slow  # about 30 s on the shared 2-core machine (two design loads, figures)
-def test_short_study_writes_its_files_and_a_rerun_is_byte_identical(tmp_path, design_cache):
-    out = _out(tmp_path, design_cache, "mc")
+def test_short_study_writes_its_files_and_a_rerun_is_byte_identical(campaign_dir):
+    out = campaign_dir("mc")
     kw = dict(runs=3, seed=5, targets=["b747"], scenarios=["elevator-doublet"],
               duration_s=SHORT_S, progress=False)
     with ThreadPoolExecutor(1) as ex:
@@ -183,11 +167,11 @@ class DyingExecutor(Executor):
 
 
 @pytest.mark.slow
-def test_a_worker_killed_mid_run_loses_nothing(tmp_path, design_cache, monkeypatch):
+def test_a_worker_killed_mid_run_loses_nothing(tmp_path, campaign_dir, monkeypatch):
     distributed = pytest.importorskip("distributed")
     here = str(Path(__file__).parent)  # the workers import dying_call from this module
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([here, *sys.path]))
-    out = _out(tmp_path, design_cache, "dask")
+    out = campaign_dir("dask")
     marks = tmp_path / "calls"
     marks.mkdir()
     kw = dict(runs=3, seed=2, targets=["b747"], scenarios=["elevator-doublet"],
