@@ -27,6 +27,17 @@ def _panels(n: int):
     return fig, axes.ravel()
 
 
+def _save(fig, axes, used: int, title: str, path: Path) -> Path:
+    """Blank the panels past ``used``, title the figure, write it to ``path`` and close it."""
+    for ax in axes[used:]:
+        ax.axis("off")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    _pyplot().close(fig)
+    return path
+
+
 def plot_histograms(df: pd.DataFrame, controller: str, path: Path) -> Path:
     """One histogram of each judged NRMSE (%) of ``controller``, the 3 % limit dashed."""
     done = df[(df["status"] == "done") & (df["controller"] == controller)]
@@ -42,13 +53,7 @@ def plot_histograms(df: pd.DataFrame, controller: str, path: Path) -> Path:
         ax.axvline(3.0, color="k", ls="--", lw=0.8)
         ax.set_title(label, fontsize=8)
         ax.set_xlabel("NRMSE (%)", fontsize=8)
-    for ax in axes[len(series):]:
-        ax.axis("off")
-    fig.suptitle(f"judged NRMSE, controller {controller}", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    _pyplot().close(fig)
-    return path
+    return _save(fig, axes, len(series), f"judged NRMSE, controller {controller}", path)
 
 
 def plot_tornado(sens: pd.DataFrame, st: pd.DataFrame, controller: str, path: Path,
@@ -69,10 +74,4 @@ def plot_tornado(sens: pd.DataFrame, st: pd.DataFrame, controller: str, path: Pa
         ax.set_title(f"{r.target} {r.scenario} {r.variable}\nP95 {100 * r.p95:.1f} %",
                      fontsize=8)
         ax.set_xlabel("partial rank correlation with |x − nominal|", fontsize=8)
-    for ax in axes[len(sel):]:
-        ax.axis("off")
-    fig.suptitle(f"what drives the error, controller {controller}", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    _pyplot().close(fig)
-    return path
+    return _save(fig, axes, len(sel), f"what drives the error, controller {controller}", path)
