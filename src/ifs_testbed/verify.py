@@ -248,9 +248,7 @@ def discrete_gamma(G: ct.StateSpace, W: ct.StateSpace, Gbar_d: ct.StateSpace, dt
     E = discrete_error_system(G, W, Gbar_d, dt)
     if E.nstates and np.abs(np.linalg.eigvals(E.A)).max() >= 1.0:
         return float("inf"), float("inf"), float("nan")
-    if not sweep:
-        return discrete_hinf_slicot(E), float("nan"), float("nan")
-    peak, w_peak = sweep_norm(E)
+    peak, w_peak = sweep_norm(E) if sweep else (float("nan"), float("nan"))
     return discrete_hinf_slicot(E), peak, w_peak
 
 
@@ -365,19 +363,14 @@ def _gamma_checked(E: ct.StateSpace, stable: bool, gamma_max: float,
     without ``sweep``, SLICOT alone (sweep and ω_peak NaN)."""
     if not stable:
         g_slicot, g_sweep, w_peak = float("inf"), float("inf"), float("nan")
-    elif not sweep:
-        g_slicot = slicot_hinf(E)
-        if not g_slicot < gamma_max:
-            failures.append(f"||W(G Gbar - I)||inf = {g_slicot:.4g}, not < {gamma_max:g}")
-        return g_slicot, float("nan"), float("nan")
     else:
         g_slicot = slicot_hinf(E)
-        g_sweep, w_peak = sweep_norm(E)
-    if not norms_agree(g_slicot, g_sweep):
+        g_sweep, w_peak = sweep_norm(E) if sweep else (float("nan"), float("nan"))
+    if sweep and not norms_agree(g_slicot, g_sweep):
         failures.append(
             f"H-inf norms disagree: SLICOT {g_slicot:.4g}, sweep {g_sweep:.4g} (must be within 1 %)"
         )
-    gamma = max(g_slicot, g_sweep)
+    gamma = max(g_slicot, g_sweep) if sweep else g_slicot
     if not gamma < gamma_max:
         failures.append(f"||W(G Gbar - I)||inf = {gamma:.4g}, not < {gamma_max:g}")
     return gamma, g_sweep, w_peak
