@@ -123,7 +123,8 @@ def _fly(spec: FlightSpec, design, host_root: Path | None, chain_evaluation: str
           else _trim_perturbed(spec.condition, host_root))
     flight_ctl = controllers.build(target, design, spec.feedforward, spec.feedback,
                                    host_alpha0_rad=tp.alpha_rad, pilot_filter=spec.pilot_filter,
-                                   dt=spec.dt)
+                                   dt=spec.dt, gust_response=spec.gust_response,
+                                   gust_rotary=spec.gust_rotary)
     t_load = time.perf_counter() - t0
     loaded = spec.replace(target=target, scenario=scenario)
     result = fly_loaded(loaded, flight_ctl, tp, host_root=host_root,

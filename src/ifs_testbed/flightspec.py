@@ -17,7 +17,7 @@ from typing import Any
 from .condition import NOMINAL, FlightCondition
 from .controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD, check_configuration
 from .errors import IfsError
-from .names import DEFAULT_PILOT_FILTER, TURBULENCE_LEVELS
+from .names import DEFAULT_GUST_RESPONSE, DEFAULT_PILOT_FILTER, TURBULENCE_LEVELS
 from .signals import DT
 
 RATE_HZ = 1.0 / DT
@@ -61,7 +61,9 @@ class FlightSpec:
     ``pilot=False`` flies it with no pilot input. ``dt_jsbsim`` is JSBSim's frame (None:
     :data:`FRAMES_PER_SAMPLE` per loop sample, :data:`DT_JSBSIM` at 50 Hz). ``pilot_filter``
     names the filter on the pilot's inputs (:data:`ifs_testbed.names.PILOT_FILTERS`: the
-    paper's, or the minimal one the exact feedforward can fly).
+    paper's, or the minimal one the exact feedforward can fly). ``gust_response`` is what the
+    pilot feels in turbulence (:data:`ifs_testbed.names.GUST_RESPONSES`: the host's own gust
+    response, or the target's, issue 25), the rotary gust measured if ``gust_rotary``.
     """
 
     target: Any
@@ -77,6 +79,8 @@ class FlightSpec:
     pilot: bool = True
     dt_jsbsim: float | None = None
     pilot_filter: str = DEFAULT_PILOT_FILTER
+    gust_response: str = DEFAULT_GUST_RESPONSE
+    gust_rotary: bool = True
 
     def __post_init__(self) -> None:
         fix = object.__setattr__
@@ -93,7 +97,10 @@ class FlightSpec:
 
     def check(self) -> None:
         """Every setting on its own, in one line each (the files are checked when loaded)."""
-        check_configuration(self.feedforward, self.feedback, self.pilot_filter)
+        check_configuration(self.feedforward, self.feedback, self.pilot_filter,
+                            self.gust_response)
+        if not isinstance(self.gust_rotary, bool):
+            raise IfsError(f"gust_rotary must be True or False, not {self.gust_rotary!r}")
         if not isinstance(self.condition, FlightCondition):
             raise IfsError(f"condition must be a FlightCondition, not {self.condition!r}")
         if self.turbulence not in TURBULENCE_LEVELS:
@@ -134,6 +141,10 @@ class FlightSpec:
         d["condition"] = self.condition.to_dict()
         if self.pilot_filter == DEFAULT_PILOT_FILTER:
             del d["pilot_filter"]  # the paper's filter: the record (and key) as before
+        if self.gust_response == DEFAULT_GUST_RESPONSE:
+            del d["gust_response"]  # the host's own gust response: as before
+        if self.gust_rotary:
+            del d["gust_rotary"]
         if self.host_overrides:
             d["host_overrides"] = [list(p) for p in self.host_overrides]
         else:

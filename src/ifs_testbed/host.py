@@ -104,8 +104,20 @@ OTHER_PROPS = (
     "velocities/vt-fps",
     "simulation/sim-time-sec",
 )
+GUST_PROPS = (  # the air data and navigation the gust estimate uses, and JSBSim's own gust
+    "velocities/v-north-fps",
+    "velocities/v-east-fps",
+    "velocities/v-down-fps",
+    "velocities/u-aero-fps",
+    "velocities/v-aero-fps",
+    "velocities/w-aero-fps",
+    "velocities/p-aero-rad_sec",
+    "velocities/q-aero-rad_sec",
+    "velocities/r-aero-rad_sec",
+)
 REQUIRED_PROPS = (
     COMMAND_PROPS + POSITION_PROPS + OVERRIDE_PROPS + STATE_PROPS + ACCEL_PROPS + OTHER_PROPS
+    + GUST_PROPS
 )
 
 
@@ -417,6 +429,26 @@ class Host:
         """(u, w, θ, v, φ, h) in m/s, m/s, rad, m/s, rad, m (≈0.8 µs)."""
         gu, gw, gth, gv, gph, gh = self._matched
         return gu() * M_PER_FT, gw() * M_PER_FT, gth(), gv() * M_PER_FT, gph(), gh() * M_PER_FT
+
+    def read_with_gust(self) -> tuple[float, ...]:
+        """``read_matched``'s six, then the gust as measured (:mod:`ifs_testbed.airdata`):
+        u_g, w_g, v_g (m/s), p_g, q_g, r_g (rad/s), then JSBSim's own (the truth) in the same
+        order; body axes."""
+        from .airdata import gust_estimate
+
+        g = self._get
+        y = self.read_matched()
+        u, v, w = (g[f"velocities/{c}-fps"]() for c in "uvw")
+        p, q, r = (g[f"velocities/{c}-rad_sec"]() for c in "pqr")
+        ua, va, wa = (g[f"velocities/{c}-aero-fps"]() for c in "uvw")
+        pa, qa, ra = (g[f"velocities/{c}-aero-rad_sec"]() for c in "pqr")
+        ned = tuple(g[f"velocities/v-{c}-fps"]() * M_PER_FT for c in ("north", "east", "down"))
+        est = gust_estimate(g["velocities/vt-fps"]() * M_PER_FT, g["aero/alpha-rad"](),
+                            g["aero/beta-rad"](), ned, g["attitude/phi-rad"](),
+                            g["attitude/theta-rad"](), g["attitude/psi-rad"]())
+        rotary = (p - pa, q - qa, r - ra)  # differential air data, taken ideal (airdata.py)
+        truth = ((u - ua) * M_PER_FT, (w - wa) * M_PER_FT, (v - va) * M_PER_FT)
+        return (*y, *est, *rotary, *truth, *rotary)
 
     def read(self) -> HostState:
         g = self._get

@@ -22,6 +22,7 @@ The pitching moment has a Cmα̇ term, so the equations are implicit: ẋ = J·x
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -62,6 +63,9 @@ class Airframe:
     trim: TrimPoint
     longitudinal_h: ct.StateSpace | None = None
     steps: dict[str, float] = field(default_factory=dict)
+    gust: dict[str, np.ndarray] = field(default_factory=dict)
+    """Axis → the point-gust input B_g on the airframe's states (:mod:`ifs_testbed.pointgust`):
+    columns (u_g, w_g, q_g) longitudinally, (v_g, p_g, r_g) laterally (:func:`gust_columns`)."""
 
     @property
     def condition(self) -> FlightCondition:
@@ -119,6 +123,42 @@ def _resolve_alphadot(J: np.ndarray, trim: TrimPoint) -> np.ndarray:
     return np.linalg.solve(np.eye(len(_DERIVS)) - np.outer(e, c), J[:, :-1])
 
 
+_KINEMATIC_ROWS = ("phidot", "thetadot", "hdot")
+
+
+def gust_columns(J: np.ndarray, variables: tuple[str, ...], trim: TrimPoint,
+                 axis: str) -> np.ndarray:
+    """The point gust's B_g on the 9 derivative rows (pointgust.py): −(the aerodynamic part of
+    the explicit Jacobian ``J``'s velocity and rate columns), the α̇ term resolved as in
+    :func:`_resolve_alphadot` when ``J`` has an ``adot`` column. The rate columns lose the
+    body-axis equations' kinematic terms at a trim with no rates (u̇ = −W0 q, ẇ = U0 q,
+    v̇ = W0 p − U0 r; θ̇ = q, φ̇ = p + r tan θ0), and no kinematic row sees a gust."""
+    from .pointgust import GUSTS
+
+    u0, w0 = trim.u_mps, trim.w_mps
+    kin = {  # column → {row: kinematic term}
+        "q": {"udot": -w0, "wdot": u0, "thetadot": 1.0},
+        "p": {"vdot": w0, "phidot": 1.0},
+        "r": {"vdot": -u0, "phidot": math.tan(trim.theta_rad)},
+    }
+    cols = []
+    for name in GUSTS[axis]:
+        col = J[:, variables.index(name)].copy()
+        for row, term in kin.get(name, {}).items():
+            col[_DERIVS.index(row)] -= term
+        for row in _KINEMATIC_ROWS:
+            col[_DERIVS.index(row)] = 0.0
+        cols.append(-col)
+    Bg = np.column_stack(cols)
+    if "adot" in variables:
+        e = J[:, variables.index("adot")]
+        c = np.zeros(len(_DERIVS))
+        c[_DERIVS.index("udot")] = -w0 / (u0 * u0 + w0 * w0)
+        c[_DERIVS.index("wdot")] = u0 / (u0 * u0 + w0 * w0)
+        Bg = np.linalg.solve(np.eye(len(_DERIVS)) - np.outer(e, c), Bg)
+    return Bg
+
+
 def linearize(
     trim: TrimPoint, root: Path | str | None = None, steps: dict[str, float] | None = None
 ) -> Airframe:
@@ -126,8 +166,11 @@ def linearize(
     steps = {**STEPS, **(steps or {})}
     lon_vars = ("u", "w", "q", "theta", "tau", "de", "ddlc", "h", "adot")
     lat_vars = ("v", "p", "phi", "r", "da", "dr")
-    J_lon = _resolve_alphadot(jacobian(trim, lon_vars, steps, root), trim)
+    J_lon_explicit = jacobian(trim, lon_vars, steps, root)
+    J_lon = _resolve_alphadot(J_lon_explicit, trim)
     J_lat = jacobian(trim, lat_vars, steps, root)
+    gust_lon = gust_columns(J_lon_explicit, lon_vars, trim, "longitudinal")
+    gust_lat = gust_columns(J_lat, lat_vars, trim, "lateral")
     rows_lon = [_DERIVS.index(k) for k in _LON_ROWS]
     rows_lat = [_DERIVS.index(k) for k in _LAT_ROWS]
 
@@ -162,7 +205,10 @@ def linearize(
         states=list(LAT_STATES), inputs=list(LAT_SURFACES), outputs=list(LAT_STATES),
         name="airframe_lateral",
     )
-    return Airframe(longitudinal=lon, lateral=lat, trim=trim, longitudinal_h=lon_h, steps=steps)
+    gust = {"longitudinal": np.vstack([gust_lon[rows_lon], np.zeros((1, 3))]),  # τ: no gust
+            "lateral": gust_lat[rows_lat]}
+    return Airframe(longitudinal=lon, lateral=lat, trim=trim, longitudinal_h=lon_h, steps=steps,
+                    gust=gust)
 
 
 def coupling(trim: TrimPoint, root: Path | str | None = None) -> float:

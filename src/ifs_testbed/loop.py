@@ -58,6 +58,16 @@ CSV_COLUMNS = (
     "target_u", "target_w", "target_theta_deg", "target_v", "target_phi_deg",
 )
 """The columns of ``timeseries.csv`` (docs/interfaces.md), in order."""
+GUST_COLUMNS = (
+    "gust_u", "gust_w", "gust_v", "gust_p", "gust_q", "gust_r",
+    "gust_true_u", "gust_true_w", "gust_true_v", "gust_true_p", "gust_true_q", "gust_true_r",
+    "target_in_gust_u", "target_in_gust_w", "target_in_gust_theta_deg", "target_in_gust_v",
+    "target_in_gust_phi_deg",
+)
+"""The columns that follow :data:`CSV_COLUMNS` in turbulence or with the gust feedforward
+(issue 25): the gust as the host measures it and JSBSim's own (m/s, rad/s, host body axes;
+``host.Host.read_with_gust``), and the target's own response to the raw pilot input in the same
+air (the true gust; ``model.target_gust_response``)."""
 
 CHECK_EVERY = 250
 """Rows between divergence checks (5 s of flight): a diverging run stops early, and the check
@@ -130,18 +140,25 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
     t_setup = time.perf_counter() - t_wall0 - t_ff - t_track
 
     ff = (ff_cmds + trim_cmd).tolist()  # trim + Ḡ output, one 5-list per row
+    gusty = spec.turbulence != "none" or flight_ctl.gust is not None
+    reference = (model[:, [list(ctl.model_names).index(n) for n in MATCHED]].tolist()
+                 if flight_ctl.gust is not None else None)
     law = flight_ctl.law(FlightContext(
-        trim=tp, trim_commands=trim_cmd, model=model, model_names=ctl.model_names, limits=limits))
+        trim=tp, trim_commands=trim_cmd, model=model, model_names=ctl.model_names, limits=limits,
+        reference=reference))
     t_loop0 = time.perf_counter()
-    stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt)
+    stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt,
+                                      host.read_with_gust if gusty else host.read_matched)
     t_loop = time.perf_counter() - t_loop0
     host_time = host.time
     if stopped:
         raise LoopError(stopped)
     host_raw, cmds = np.array(rows), np.array(crow)
 
-    hist = _history(t, ctl, model, host_raw, tp, pilot_matrix, cmds,
-                    _target_own(target, tp, pilot_matrix, ctl.roles, spec.dt))
+    own = _target_own(target, tp, pilot_matrix, ctl.roles, spec.dt)
+    hist = _history(t, ctl, model, host_raw, tp, pilot_matrix, cmds, own)
+    if gusty:
+        hist = _with_gust(hist, host_raw, own, target, tp, spec.dt)
     tau_max = min(tau_max0, host.torque_max_pct())  # the table falls with altitude
     saturation = saturation_events(t, cmds, trim_cmd, limits, n_sub, dt_jsbsim, tau_max)
     budget = actuator_budget(cmds, trim_cmd, limits, n_sub, dt_jsbsim)
@@ -167,13 +184,14 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
                         dt_jsbsim, info)
 
 
-def _fly_frames(host, ff: list, law, n_sub: int,
-                dt: float = DT) -> tuple[str | None, list, list]:
+def _fly_frames(host, ff: list, law, n_sub: int, dt: float = DT,
+                read=None) -> tuple[str | None, list, list]:
     """Fly every row of ``ff`` through ``law`` on ``host`` (n_sub JSBSim frames per sample dt),
-    with the garbage collector off; returns (divergence message or None, host rows, commands)."""
+    reading the host with ``read`` (default ``host.read_matched``), with the garbage collector
+    off; returns (divergence message or None, host rows, commands)."""
     from .trim import ALPHA_STALL_RAD, ALTITUDE_RANGE_M
 
-    read, send, run = host.read_matched, host.set_commands_fast, host.fdm.run
+    read, send, run = read or host.read_matched, host.set_commands_fast, host.fdm.run
     rows: list[tuple] = []
     crow: list[tuple] = []
     sub = range(n_sub - 2)  # frames beyond the two written out in _run_loop (dt < 0.01 s)
@@ -217,7 +235,7 @@ def _run_loop(ff, N, read, send, run_one, run, sub, rows, crow, law, alpha_stall
 def _divergence(rows: list, lo: int, alpha_stall: float, alt_range,
                 dt: float = DT) -> str | None:
     """The first row from ``lo`` on whose host state is NaN or outside the envelope."""
-    block = np.array(rows[lo:])
+    block = np.array(rows[lo:])[:, :6]
     names = ("u", "w", "theta", "v", "phi", "h")
     bad = ~np.isfinite(block)
     if bad.any():
@@ -244,6 +262,20 @@ def _target_own(target, tp, pilot_matrix, roles, dt: float) -> dict[str, np.ndar
     from .model import target_response
 
     return target_response(in_host_frame(target, tp.alpha_rad), pilot_matrix, roles, dt, MATCHED)
+
+
+def _with_gust(hist: pd.DataFrame, host_raw: np.ndarray, own: dict[str, np.ndarray], target,
+               tp, dt: float) -> pd.DataFrame:
+    """The time history with :data:`GUST_COLUMNS`: the readings after the six matched ones,
+    and the target's response to the raw pilot input plus the true gust (u, w, v)."""
+    from .model import target_gust_response
+
+    cols = {name: host_raw[:, 6 + j] for j, name in enumerate(GUST_COLUMNS[:12])}
+    true_uwv = host_raw[:, 12:15]
+    gust = target_gust_response(target, tp.alpha_rad, true_uwv, dt, MATCHED)
+    for name in MATCHED:
+        cols[f"target_in_gust_{name}"] = own[name] + gust[name]
+    return pd.concat([hist, pd.DataFrame(cols, index=hist.index)], axis=1)
 
 
 def _history(t, ctl, model, host_raw, tp, pilot_matrix, cmds,

@@ -6,9 +6,11 @@ and its NRMSE limit (the paper's figures: u, w, θ for the longitudinal manoeuvr
 lateral ones); every other matched variable is reported, not judged. Where the time history has
 the target's own response (``target_*``, issue 24), ``nrmse_target`` is the host's NRMSE against
 it and ``model_nrmse_target`` the model's as flown (what the pilot filter and the hold cost),
-both normalized by the target's peak; reported, not judged. ``ok`` holds when every judged
-variable is within its limit, no actuator reached a position or rate limit, and the run was not cut
-short by a divergence.
+both normalized by the target's peak; reported, not judged. In turbulence the history also has
+the target's response in the same air (``target_in_gust_*``, issue 25): ``nrmse_target_in_gust``
+and ``model_nrmse_target_in_gust`` alike, the judge of ``--gust-response target``. ``ok`` holds
+when every judged variable is within its limit, no actuator reached a position or rate limit, and
+the run was not cut short by a divergence.
 """
 
 from __future__ import annotations
@@ -63,6 +65,10 @@ def flight_metrics(
             target = history[f"target_{name}"].to_numpy()
             m["nrmse_target"] = variable_metrics(host, target)["nrmse"]
             m["model_nrmse_target"] = variable_metrics(model, target)["nrmse"]
+        if f"target_in_gust_{name}" in history:  # the target in the same air (issue 25)
+            target = history[f"target_in_gust_{name}"].to_numpy()
+            m["nrmse_target_in_gust"] = variable_metrics(host, target)["nrmse"]
+            m["model_nrmse_target_in_gust"] = variable_metrics(model, target)["nrmse"]
         variables[name] = m
     saturated = len(saturation) > 0
     judged_pass = all(variables[v]["pass"] for v in judged)

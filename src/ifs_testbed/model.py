@@ -207,3 +207,29 @@ def with_input_delay(chain: ct.StateSpace, delays: Mapping[str, int]) -> ct.Stat
                  outputs=list(chain.output_labels),
                  states=[*(f"delay_{r}_{i}" for r, k in zip(roles, ks, strict=True)
                            for i in range(k)), *chain.state_labels], name=chain.name)
+
+
+def target_gust_response(target, alpha0_host_rad: float, gust: np.ndarray, dt: float,
+                         outputs: Sequence[str]) -> dict[str, np.ndarray]:
+    """The target's own response to a gust (issue 25), the judge in turbulence: its point gust
+    (``Target.gust_input``) driven from trim by the samples of ``gust`` (rows; columns u_g,
+    w_g, v_g in the HOST's body axes, m/s, rotated into the target's by α0_t − α0_h), joined
+    linearly between samples (FOH), outputs u, w in the host's body axes (frames.py). No pilot
+    filter and no hold: the target itself in the same air."""
+    from .frames import in_host_frame, target_alpha0
+    from .pointgust import in_target_axes
+
+    R = in_target_axes(target_alpha0(target), alpha0_host_rad)
+    host_frame = in_host_frame(target, alpha0_host_rad)
+    gust = np.atleast_2d(np.asarray(gust, dtype=float))
+    out: dict[str, np.ndarray] = {}
+    for name, g in (("longitudinal", gust[:, :2]), ("lateral", gust[:, 2:3])):
+        axis = getattr(host_frame, name)
+        Bg = target.gust_input(name) @ (R if name == "longitudinal" else np.eye(1))
+        sysd = ct.sample_system(ct.ss(axis.A, Bg, axis.C, np.zeros((axis.noutputs, Bg.shape[1]))),
+                                dt, method="foh")
+        y = np.atleast_2d(ct.forced_response(sysd, T=np.arange(len(g)) * dt, U=g.T).outputs)
+        for o in outputs:
+            if o in axis.output_labels:
+                out[o] = y[list(axis.output_labels).index(o)]
+    return out

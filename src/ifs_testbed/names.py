@@ -12,6 +12,14 @@ from __future__ import annotations
 TURBULENCE_LEVELS = ("none", "light", "moderate", "severe")
 """The turbulence a flight may ask for: none, or :data:`ifs_testbed.host.TURBULENCE`'s levels."""
 
+GUST_RESPONSES = {
+    "host": "the host's own response to the gust, as the paper flies it",
+    "target": "the target's response to the gust the host measures, the host's own suppressed "
+              "(docs/gusts.md)",
+}
+"""What the pilot feels in turbulence (``--gust-response``, issue 25)."""
+DEFAULT_GUST_RESPONSE = "host"
+
 PILOT_FILTERS = {
     "paper": "the paper's 1/(0.03s+1)^3 on every pilot input (section III)",
     "minimal": "the shortest the exact feedforward can fly: per axis the lowest order its "

@@ -76,6 +76,21 @@ class Plants:
     longitudinal_h: ct.StateSpace | None = None
     """G with the altitude as a ninth state (validation only; the paper's G leaves h out)."""
 
+    def gust_input(self, axis: str) -> np.ndarray:
+        """B_g of G's ``axis`` (rows G's states; columns ``pointgust.GUSTS[axis]``): the
+        airframe's point gust (``Airframe.gust``), zero on the actuator states (issue 25)."""
+        from .errors import PlantError
+
+        if self.airframe is None or axis not in self.airframe.gust:
+            raise PlantError("these plants carry no gust model (made without a linearization, "
+                             "e.g. read from a design file); make them with plants_at(condition)")
+        G = getattr(self, axis)
+        airframe = getattr(self.airframe, axis)
+        Bg = np.zeros((G.nstates, self.airframe.gust[axis].shape[1]))
+        rows = [list(G.state_labels).index(s) for s in airframe.state_labels]
+        Bg[rows] = self.airframe.gust[axis]
+        return Bg
+
     def modes(self) -> dict[str, list[Mode]]:
         return {"longitudinal": modes(self.longitudinal), "lateral": modes(self.lateral)}
 

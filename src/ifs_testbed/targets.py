@@ -24,6 +24,7 @@ from . import ssjson
 from .errors import TargetFileError
 from .model import with_actuators
 from .modes import Mode, modes
+from .pointgust import TRANSLATIONAL, derived_gust_input
 from .signals import AXES, LON_MATCHED
 from .target_files import header, resolve_target_path
 from .target_files import list_targets as list_targets  # re-exported: targets.list_targets
@@ -98,6 +99,21 @@ class Target:
     derived: dict[str, dict[str, str]] = field(default_factory=dict)  # axis → output → how
     actuator_lags_s: dict[str, dict[str, float]] = field(default_factory=dict)  # axis → role → s
     delays_s: dict[str, float] = field(default_factory=dict)  # axis → pure input delay, s
+    gust_inputs: dict[str, np.ndarray] = field(default_factory=dict)
+    """Axis → the point-gust input B_g on the axis's states, columns
+    ``pointgust.TRANSLATIONAL[axis]`` in the target's own body axes (issue 25): derived for a
+    derivative-form axis, the file's ``gust_input`` for an explicit one (absent if it gives
+    none)."""
+
+    def gust_input(self, axis: str) -> np.ndarray:
+        """B_g of ``axis``; refuses, in one line naming the missing block, an explicit state
+        space that gives none."""
+        if axis not in self.gust_inputs:
+            raise TargetFileError(
+                f"{self.path}: [{axis}.state_space] gives no gust_input, which "
+                "--gust-response target needs (rows: its states; columns: the body-axis gust "
+                f"{', '.join(TRANSLATIONAL[axis])}; aircraft/targets/README.md)")
+        return self.gust_inputs[axis]
 
     @property
     def key(self) -> str:
@@ -141,6 +157,7 @@ class Target:
             "derived_outputs": {k: dict(v) for k, v in self.derived.items()},
             "actuator_lags_s": {k: dict(v) for k, v in self.actuator_lags_s.items()},
             "delays_s": dict(self.delays_s),
+            "gust_inputs": {k: np.asarray(v).tolist() for k, v in self.gust_inputs.items()},
         }
 
 
@@ -193,6 +210,7 @@ def parse_target(doc: Mapping[str, Any], path: Path, sha256: str = "") -> Target
     lags: dict[str, dict[str, float]] = {}
     delays: dict[str, float] = {}
     derived: dict[str, dict[str, str]] = {}
+    gusts: dict[str, np.ndarray] = {}
     if uses_derivs:
         fs, trim = _flight_state(p, trim)
         geo = _geometry(p, p.quantities(doc, "geometry", required=True))
@@ -205,10 +223,14 @@ def parse_target(doc: Mapping[str, Any], path: Path, sha256: str = "") -> Target
         sec = p.table(doc[axis], form, f"[{axis}]", required=True)
         if form == "state_space":
             model = _explicit(p, sec, axis, where, trim, derived.setdefault(axis, {}))
+            Bg = _gust_input(p, sec, axis, where, model.nstates)
         else:
             model, dims[axis] = _from_derivatives(p, doc, sec, axis, where, mass, fs, geo)
+            Bg = derived_gust_input(model, axis)
         lags[axis], delays[axis] = _actuators(p, doc[axis], axis, list(model.input_labels))
         model = with_actuators(model, lags[axis])
+        if Bg is not None:  # the target's own actuators see no gust
+            gusts[axis] = np.vstack([Bg, np.zeros((model.nstates - Bg.shape[0], Bg.shape[1]))])
         _check_stable(p, model, axis, allow)
         systems[axis] = model
     return Target(
@@ -227,7 +249,24 @@ def parse_target(doc: Mapping[str, Any], path: Path, sha256: str = "") -> Target
         derived={axis: d for axis, d in derived.items() if d},
         actuator_lags_s={axis: d for axis, d in lags.items() if d},
         delays_s={axis: d for axis, d in delays.items() if d},
+        gust_inputs=gusts,
     )
+
+
+def _gust_input(p: _Parser, sec: Mapping[str, Any], axis: str, where: str,
+                n_states: int) -> np.ndarray | None:
+    """An explicit axis's optional ``gust_input``: rows its states, columns the body-axis gust
+    components of ``pointgust.TRANSLATIONAL[axis]`` (None if the file gives none)."""
+    if "gust_input" not in sec:
+        return None
+    m = sec["gust_input"]
+    k = len(TRANSLATIONAL[axis])
+    if (not isinstance(m, list) or len(m) != n_states
+            or not all(isinstance(r, list) and len(r) == k for r in m)):
+        p.fail(f"{where} gust_input", f"must be {n_states} rows (one per state) of {k} "
+               f"number(s) (columns: gust {', '.join(TRANSLATIONAL[axis])})")
+    return np.array([[p.number(x, f"{where} gust_input[{i}][{j}]") for j, x in enumerate(row)]
+                     for i, row in enumerate(m)])
 
 
 def _actuators(p: _Parser, sec: Mapping[str, Any], axis: str,
@@ -480,7 +519,7 @@ def _explicit(p: _Parser, sec: Mapping[str, Any], axis: str, where: str,
               trim: Mapping[str, Any], derived: dict[str, str]) -> ct.StateSpace:
     """An explicit state space in canonical order; a missing ``hdot`` is derived from the trim
     (:func:`derive_hdot`) and recorded in ``derived``."""
-    p.keys(sec, {"states", "inputs", "outputs", "A", "B", "C", "D"}, where)
+    p.keys(sec, {"states", "inputs", "outputs", "A", "B", "C", "D", "gust_input"}, where)
     states = _names(p, sec, "states", where)
     inputs = _names(p, sec, "inputs", where)
     outputs = _names(p, sec, "outputs", where)

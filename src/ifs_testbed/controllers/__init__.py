@@ -28,7 +28,7 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 
-from ..names import DEFAULT_PILOT_FILTER, PILOT_FILTERS
+from ..names import DEFAULT_GUST_RESPONSE, DEFAULT_PILOT_FILTER, GUST_RESPONSES, PILOT_FILTERS
 
 
 @dataclass(frozen=True)
@@ -81,10 +81,15 @@ PAPER = (DEFAULT_FEEDFORWARD, DEFAULT_FEEDBACK)
 
 
 def check_configuration(feedforward: str, feedback: str,
-                        pilot_filter: str = DEFAULT_PILOT_FILTER) -> None:
-    """Refuse an unknown feedforward, feedback or pilot filter name in one line, and the minimal
-    pilot filter with a feedforward that cannot fly it."""
+                        pilot_filter: str = DEFAULT_PILOT_FILTER,
+                        gust_response: str = DEFAULT_GUST_RESPONSE) -> None:
+    """Refuse an unknown feedforward, feedback, pilot filter or gust response name in one line,
+    and the minimal pilot filter with a feedforward that cannot fly it."""
     from ..errors import IfsError
+
+    if gust_response not in GUST_RESPONSES:
+        raise IfsError(f"unknown gust response {gust_response!r}; choose one of "
+                       f"{', '.join(GUST_RESPONSES)}")
 
     if pilot_filter not in PILOT_FILTERS:
         raise IfsError(f"unknown pilot filter {pilot_filter!r}; choose one of "
@@ -103,23 +108,38 @@ def check_configuration(feedforward: str, feedback: str,
 
 def build(target, design, feedforward: str = DEFAULT_FEEDFORWARD,
           feedback: str = DEFAULT_FEEDBACK, host_alpha0_rad: float | None = None,
-          pilot_filter: str = DEFAULT_PILOT_FILTER, dt: float | None = None):
+          pilot_filter: str = DEFAULT_PILOT_FILTER, dt: float | None = None,
+          gust_response: str = DEFAULT_GUST_RESPONSE, gust_rotary: bool = True):
     """The :class:`~ifs_testbed.controllers.base.FlightController` of one configuration for
     (target, design) behind the pilot filter named ``pilot_filter``; the target's u, w matched
     in the host's body axes at ``host_alpha0_rad`` (frames.py; None: in the target's own), at
-    the loop's sample time ``dt`` (None: the design's)."""
+    the loop's sample time ``dt`` (None: the design's). ``gust_response="target"`` flies the
+    gust feedforward (:mod:`.gust`) first among the sampled laws, measuring the rotary gust if
+    ``gust_rotary``."""
     from .attitude import AttitudeFeedback
     from .base import FlightController
     from .feedforward import feedforward_chain
 
-    check_configuration(feedforward, feedback, pilot_filter)
+    check_configuration(feedforward, feedback, pilot_filter, gust_response)
     extra = FEEDBACKS[feedback].load()
+    dt = design.dt if dt is None else dt
     chain, pilot = feedforward_chain(target, design, feedforward, host_alpha0_rad, pilot_filter,
-                                     design.dt if dt is None else dt)
+                                     dt)
+    laws = (AttitudeFeedback.factory,) + ((extra,) if extra else ())
+    gust = None
+    if gust_response != DEFAULT_GUST_RESPONSE:
+        from ..errors import IfsError
+        from ..synthesis.gust import GustFilter
+        from .gust import GustFeedforward, gust_chain
+
+        if host_alpha0_rad is None:
+            raise IfsError("the gust feedforward needs the host's trim angle of attack")
+        gust = GustFilter(rotary=gust_rotary)
+        chain_g = gust_chain(target, design.condition, host_alpha0_rad, gust, dt)
+        laws = (GustFeedforward.factory(chain_g), *laws)
     return FlightController(
-        feedforward=feedforward, feedback=feedback, chain=chain,
-        laws=(AttitudeFeedback.factory,) + ((extra,) if extra else ()), design=design,
-        pilot_filter=pilot_filter, pilot=pilot)
+        feedforward=feedforward, feedback=feedback, chain=chain, laws=laws, design=design,
+        pilot_filter=pilot_filter, pilot=pilot, gust_response=gust_response, gust=gust)
 
 
 __all__ = ["DEFAULT_FEEDBACK", "DEFAULT_FEEDFORWARD", "FEEDBACKS", "FEEDFORWARDS", "PAPER",

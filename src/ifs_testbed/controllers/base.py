@@ -8,7 +8,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..names import DEFAULT_PILOT_FILTER
+from ..names import DEFAULT_GUST_RESPONSE, DEFAULT_PILOT_FILTER
 from ..signals import COMMANDS
 from .chain import ModelMatchingController
 
@@ -22,6 +22,10 @@ class FlightContext:
     model: np.ndarray  # (N, k) the model outputs planned for every sample
     model_names: tuple[str, ...]
     limits: dict[str, Any] = field(default_factory=dict)  # saturation.actuator_limits
+    reference: list | None = None
+    """The matched model outputs per sample, :data:`~ifs_testbed.signals.MATCHED` order, as
+    lists that a law ahead of the feedback may add to (the gust's reference, issue 25); None:
+    the planned ``model`` is all there is."""
 
 
 class SampledLaw(Protocol):
@@ -47,6 +51,8 @@ class FlightController:
     design: Any = None
     pilot_filter: str = DEFAULT_PILOT_FILTER  # its name (names.PILOT_FILTERS)
     pilot: Any = None  # the model.PilotFilter flown
+    gust_response: str = DEFAULT_GUST_RESPONSE  # a name of names.GUST_RESPONSES
+    gust: Any = None  # the synthesis.gust.GustFilter flown with gust_response "target"
 
     @property
     def roles(self) -> tuple[str, ...]:
@@ -72,6 +78,8 @@ class FlightController:
 
     def describe(self) -> dict[str, Any]:
         pilot = {} if self.pilot is None else {"pilot": self.pilot.describe()}
+        if self.gust is not None:
+            pilot |= {"gust_response": self.gust_response, "gust_filter": self.gust.describe()}
         return {"feedforward": self.feedforward, "feedback": self.feedback,
                 "pilot_filter": self.pilot_filter, **pilot,
                 "chain_states": self.chain.system.nstates, "commands": list(COMMANDS)}

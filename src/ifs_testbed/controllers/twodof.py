@@ -57,7 +57,8 @@ class TwoDofFeedback:
             raise DesignFileError(f"the model has no output(s) {', '.join(missing)} for the "
                                   "model-following error")
         idx = [names.index(n) for n in MATCHED]
-        rows = context.model[:, idx].tolist()
+        rows = (context.reference if context.reference is not None
+                else context.model[:, idx].tolist())
         law = ModelFollowingFeedback.build(fb, context.limits or None, context.trim_commands,
                                            gains={"ddlc": K_DLC})
         return cls(law, rows, context.trim)

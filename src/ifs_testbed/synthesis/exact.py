@@ -197,8 +197,11 @@ def check_resonance(zeros: np.ndarray, poles: dict[str, np.ndarray], label: str 
                     )
 
 
-def regulator(G: ct.StateSpace, F: np.ndarray, H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Solve (X2) Π F = A Π + B Γ, C Π + D Γ = H for (Π, Γ) (Kronecker form, one linear solve).
+def regulator(G: ct.StateSpace, F: np.ndarray, H: np.ndarray,
+              E: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Solve (X2) Π F = A Π + B Γ + E, C Π + D Γ = H for (Π, Γ) (Kronecker form, one linear
+    solve). ``E`` (default 0) is a disturbance of G driven by the exosystem: the host's own
+    response to a measured gust (:mod:`.gust`).
 
     Unique when G is square and invertible and no eigenvalue of F is a zero of G
     (:func:`check_resonance`)."""
@@ -209,7 +212,8 @@ def regulator(G: ct.StateSpace, F: np.ndarray, H: np.ndarray) -> tuple[np.ndarra
         [np.kron(Iq, A) - np.kron(F.T, np.eye(n)), np.kron(Iq, B)],
         [np.kron(Iq, C), np.kron(Iq, D)],
     ])
-    rhs = np.concatenate([np.zeros(n * q), H.reshape(-1, order="F")])
+    top = np.zeros(n * q) if E is None else -np.asarray(E, dtype=float).reshape(-1, order="F")
+    rhs = np.concatenate([top, H.reshape(-1, order="F")])
     sol = np.linalg.solve(K, rhs)
     Pi = sol[: n * q].reshape((n, q), order="F")
     Gamma = sol[n * q :].reshape((m, q), order="F")
@@ -268,6 +272,19 @@ def exact_axis(
             f"(outputs {', '.join(matched)}; inputs {', '.join(commands)})"
         )
     exo = exosystem(target_axis, label, pilot)
+    return solve_reference(exo, G, matched, commands, label, pilot.order(label), {
+        "pilot filter": np.array([-1.0 / pilot.tau_s]),
+        f"target {label}": np.linalg.eigvals(np.asarray(target_axis.A, dtype=float)),
+    })
+
+
+def solve_reference(exo: ct.StateSpace, G: ct.StateSpace, matched: Sequence[str],
+                    commands: Sequence[str], label: str, order: int,
+                    poles: dict[str, np.ndarray], E: np.ndarray | None = None) -> ExactAxis:
+    """(X2)–(X3) for an exosystem (X1) ``exo`` (outputs ``model_<y>``, a ``target_dh`` state if
+    any) and G, with G disturbed by ``E`` z (:func:`regulator`): the continuous reference.
+    ``order``: the filter's, for the refusal's message; ``poles``: the exosystem's, by source,
+    for :func:`check_resonance`."""
     Lam, V, W = zero_dynamics(G, label)
     zeros = np.linalg.eigvals(Lam) if Lam.size else np.zeros(0)
     # Δh (the last state if present) drives no matched output: solve without it, pad zeros.
@@ -276,16 +293,13 @@ def exact_axis(
     F_all, Gp_all, H_all = (np.asarray(X, dtype=float) for X in (exo.A, exo.B, exo.C))
     Hm = H_all[[outs.index(f"model_{y}") for y in matched]]
     F, H = F_all[np.ix_(keep, keep)], Hm[:, keep]
-    check_resonance(zeros, {
-        "pilot filter": np.array([-1.0 / pilot.tau_s]),
-        f"target {label}": np.linalg.eigvals(np.asarray(target_axis.A, dtype=float)),
-    }, label)
-    Pi_k, Gamma_k = regulator(G, F, H)
+    check_resonance(zeros, poles, label)
+    Pi_k, Gamma_k = regulator(G, F, H, None if E is None else np.asarray(E)[:, keep])
     q = exo.nstates
     Pi = np.zeros((G.nstates, q))
     Gamma = np.zeros((G.ninputs, q))
     Pi[:, keep], Gamma[:, keep] = Pi_k, Gamma_k
-    M, Dp = pilot_terms(G, V, Pi @ Gp_all, Pi, Gp_all, label, pilot.order(label))
+    M, Dp = pilot_terms(G, V, Pi @ Gp_all, Pi, Gp_all, label, order)
     nz = Lam.shape[0]
     Fa = scipy.linalg.block_diag(F_all, Lam)
     Ga = np.vstack([Gp_all, M])
