@@ -25,7 +25,7 @@ from .runs import RunOutcome, RunSpec, collect_metrics, ensure_design, make_exec
 from .studies import Study, StudyContext, run_studies, shared_flight, write_csv
 from .studies.conditions import ConditionStudy, grid
 from .studies.fidelity import FidelityStudy
-from .studies.gusts import GustStudy
+from .studies.gusts import GUST_RESPONSES, GustStudy
 from .studies.montecarlo import MonteCarloStudy
 from .studies.qualification import QualificationStudy
 
@@ -71,6 +71,7 @@ class Studies:
     fidelity: bool = True  # every target's sweeps (skipped for shortened runs: cut sweeps)
     turbulence: str = "none"  # gust study level; "none" skips it
     seeds: tuple[int, ...] = (1,)
+    gust_responses: tuple[str, ...] = GUST_RESPONSES  # flown side by side by the gust study
     sweep_tas_mps: tuple[float, ...] = ()  # off-nominal grid; empty skips the sweep
     sweep_altitude_m: tuple[float, ...] = ()
     paper_conditions: tuple[FlightCondition, ...] = ()  # flown with every scenario
@@ -84,7 +85,8 @@ class Studies:
         are cut short (a smoke run), which leaves out the sweeps."""
         chosen: list[Study] = [FidelityStudy()] if self.fidelity and not shortened else []
         if self.turbulence != "none":
-            chosen.append(GustStudy(self.turbulence, tuple(self.seeds)))
+            chosen.append(GustStudy(self.turbulence, tuple(self.seeds),
+                                    responses=tuple(self.gust_responses)))
         if self.sweep_tas_mps and self.sweep_altitude_m:
             chosen.append(ConditionStudy(tuple(grid(self.sweep_tas_mps, self.sweep_altitude_m)),
                                          self.scheduled))

@@ -10,7 +10,7 @@ from ..condition import GRID_ALTITUDE_M, GRID_TAS_MPS, PAPER_CONDITIONS
 from ..controllers import PAPER
 from ..errors import IfsError
 from ..names import CAMPAIGN_SCENARIOS, CAMPAIGN_TARGETS, TURBULENCE_LEVELS
-from .common import add_configuration_args
+from .common import add_configuration_args, add_gust_response_arg
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,6 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--turbulence", default="moderate", choices=list(TURBULENCE_LEVELS),
                    help="gust study level (default moderate; none skips it)")
     g.add_argument("--seeds", type=int, nargs="+", default=[1], help="turbulence seeds")
+    add_gust_response_arg(g, many=True)
     g.add_argument("--sweep-tas", type=float, nargs="+", default=list(GRID_TAS_MPS),
                    help="off-nominal grid TAS values, m/s")
     g.add_argument("--sweep-altitude", type=float, nargs="+", default=list(GRID_ALTITUDE_M),
@@ -67,6 +68,7 @@ def _run(args: argparse.Namespace) -> int:
               "montecarlo_runs": args.montecarlo_runs,
               "montecarlo_seed": args.montecarlo_seed}
     studies = (Studies(turbulence=args.turbulence, seeds=tuple(args.seeds),
+                       gust_responses=tuple(args.gust_response),
                        sweep_tas_mps=tuple(args.sweep_tas),
                        sweep_altitude_m=tuple(args.sweep_altitude),
                        paper_conditions=PAPER_CONDITIONS, **common) if args.studies

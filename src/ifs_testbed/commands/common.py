@@ -6,7 +6,7 @@ import argparse
 
 from ..condition import NOMINAL, FlightCondition
 from ..controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD, FEEDBACKS, FEEDFORWARDS, Entry
-from ..names import DEFAULT_PILOT_FILTER, PILOT_FILTERS
+from ..names import DEFAULT_GUST_RESPONSE, DEFAULT_PILOT_FILTER, GUST_RESPONSES, PILOT_FILTERS
 
 
 def add_condition_args(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +24,25 @@ def add_rate_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rate-hz", type=float, default=50.0, metavar="HZ",
                    help="the loop's rate, Hz (default %(default)g, the paper's); a design file "
                         "must have been made for it (ifs-testbed design --rate-hz)")
+
+
+def add_gust_response_arg(p: argparse.ArgumentParser, many: bool = False) -> None:
+    """``--gust-response`` (``names.GUST_RESPONSES``; with ``many``, a list for the gust study,
+    default all) and, for one flight, ``--no-rotary-gust`` (issue 25)."""
+    listing = "; ".join(f"{k}: {v}" for k, v in GUST_RESPONSES.items())
+    if many:
+        p.add_argument("--gust-response", nargs="+", choices=list(GUST_RESPONSES),
+                       default=list(GUST_RESPONSES), metavar="NAME",
+                       help=f"what the gust study's pilot feels in turbulence, flown side by side "
+                            f"({listing}; default all)")
+        return
+    p.add_argument("--gust-response", choices=list(GUST_RESPONSES),
+                   default=DEFAULT_GUST_RESPONSE,
+                   help=f"what the pilot feels in turbulence ({listing}; default "
+                        f"{DEFAULT_GUST_RESPONSE})")
+    p.add_argument("--no-rotary-gust", action="store_true",
+                   help="with --gust-response target: measure the translational gust only, not "
+                        "the rotary gust (docs/gusts.md)")
 
 
 def _listing(registry: dict[str, Entry]) -> str:

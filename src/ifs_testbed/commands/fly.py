@@ -14,7 +14,12 @@ from ..atomic import atomic_dir
 from ..condition import NOMINAL
 from ..errors import IfsError
 from ..names import TURBULENCE_LEVELS
-from .common import add_condition_args, add_configuration_args, condition_from_args
+from .common import (
+    add_condition_args,
+    add_configuration_args,
+    add_gust_response_arg,
+    condition_from_args,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--turbulence", default="none", choices=list(TURBULENCE_LEVELS),
                    help="JSBSim Milspec Dryden turbulence level (default none)")
     p.add_argument("--seed", type=int, default=0, help="turbulence random seed")
+    add_gust_response_arg(p)
     p.add_argument("--duration", type=float, default=None,
                    help="stop after this many seconds, at most the scenario's (default: all of it)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
@@ -59,7 +65,8 @@ def _run(args: argparse.Namespace) -> int:
     spec = FlightSpec(args.target, args.scenario, condition_from_args(args), args.feedforward,
                       args.feedback, turbulence=args.turbulence, seed=args.seed,
                       duration_s=args.duration, pilot_filter=args.pilot_filter,
-                      rate_hz=args.rate_hz)
+                      rate_hz=args.rate_hz, gust_response=args.gust_response,
+                      gust_rotary=not args.no_rotary_gust)
     check_shortened([args.scenario], args.duration)  # before the design: never clipped
     if args.seed and args.turbulence == "none":
         print("note: --seed has no effect without --turbulence", file=sys.stderr)
