@@ -4,7 +4,10 @@
 (dashed) against host (solid), stacked over a common time axis as in the paper, with the target
 itself on the raw pilot input (dotted, issue 24); the longitudinal manoeuvres add Δh.
 ``inputs.png``: the pilot inputs the scenario applied to the target, and the host's total surface
-and power-lever commands. Deviations from trim; angles in degrees on the figures only.
+and power-lever commands. ``gust.png`` (in turbulence, issue 25): the gust as the host
+measured it against JSBSim's own, and for each matched variable the host against the target in
+the same air and the target's gust response alone. Deviations from trim; angles in degrees on the
+figures only.
 """
 
 from __future__ import annotations
@@ -58,7 +61,10 @@ def plot_comparison(history: pd.DataFrame, metrics: dict[str, Any], path: Path,
         ax.plot(t, history[f"host_{var}"], color="tab:blue", lw=1.4, label="host (MuPAL-α)")
         ax.plot(t, history[f"model_{var}"], color="k", lw=1.1, ls="--",
                 label="model as flown")
-        if f"target_{var}" in history:  # the target itself, on the raw pilot input (issue 24)
+        if f"target_in_gust_{var}" in history:  # the target in the same air (issue 25)
+            ax.plot(t, history[f"target_in_gust_{var}"], color="tab:orange", lw=0.9, ls=":",
+                    label="target itself, same air")
+        elif f"target_{var}" in history:  # the target itself, on the raw pilot input (issue 24)
             ax.plot(t, history[f"target_{var}"], color="tab:orange", lw=0.9, ls=":",
                     label="target itself")
         ax.set_ylabel(LABELS[var])
@@ -109,11 +115,48 @@ def plot_inputs(history: pd.DataFrame, path: Path, title: str = "") -> Path:
     return path
 
 
+def plot_gust(history: pd.DataFrame, path: Path, title: str = "") -> Path:
+    """In turbulence: the gust measured (solid) and true (dotted), then per matched variable the
+    host, the target in the same air and the target's gust response alone (the difference of
+    the target in the same air and on the pilot input alone)."""
+    t = history["t"].to_numpy()
+    matched = [*LON, *LAT]
+    fig, axes = plt.subplots(2 + len(matched), 1, figsize=(7.5, 1.6 * (2 + len(matched)) + 0.6),
+                             sharex=True)
+    for ax, comps, unit, scale in ((axes[0], "uwv", "m/s", 1.0),
+                                   (axes[1], "pqr", "deg/s", np.degrees(1.0))):
+        for c, color in zip(comps, ("tab:blue", "tab:green", "tab:red"), strict=True):
+            ax.plot(t, scale * history[f"gust_{c}"], color=color, lw=1.0, label=f"{c}_g measured")
+            ax.plot(t, scale * history[f"gust_true_{c}"], color="k", lw=0.6, ls=":")
+        ax.set_ylabel(f"gust ({unit})")
+        ax.legend(loc="upper right", fontsize=7, ncol=3)
+    for ax, var in zip(axes[2:], matched, strict=True):
+        ax.plot(t, history[f"host_{var}"], color="tab:blue", lw=1.2, label="host")
+        ax.plot(t, history[f"target_in_gust_{var}"], color="tab:orange", lw=1.0, ls="--",
+                label="target, same air")
+        ax.plot(t, history[f"target_in_gust_{var}"] - history[f"target_{var}"], color="0.5",
+                lw=0.8, label="target's gust response")
+        ax.set_ylabel(LABELS[var])
+    axes[2].legend(loc="upper right", fontsize=7, ncol=3)
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(f"{title}\nthe gust (measured, true: dotted) and the responses to it",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def plot_flight(history: pd.DataFrame, metrics: dict[str, Any], out_dir: Path,
                 title: str = "") -> list[Path]:
-    """Both figures into ``out_dir``; returns their paths."""
+    """The figures into ``out_dir`` (``gust.png`` in turbulence); returns their paths."""
     out_dir = Path(out_dir)
-    return [
+    paths = [
         plot_comparison(history, metrics, out_dir / "comparison.png", title),
         plot_inputs(history, out_dir / "inputs.png", title),
     ]
+    if "gust_u" in history:
+        paths.append(plot_gust(history, out_dir / "gust.png", title))
+    return paths
