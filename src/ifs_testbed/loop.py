@@ -95,6 +95,19 @@ class FlightResult:
 # --------------------------------------------------------------------------- the loop
 
 
+def _law(flight_ctl, tp, trim_cmd: np.ndarray, model: np.ndarray, limits):
+    """The controller's per-sample law for this flight; with the gust feedforward, the matched
+    reference as lists that it adds to and the feedback follows (controllers.base)."""
+    from .controllers.base import FlightContext
+
+    names = list(flight_ctl.chain.model_names)
+    reference = (model[:, [names.index(n) for n in MATCHED]].tolist()
+                 if flight_ctl.gust is not None else None)
+    return flight_ctl.law(FlightContext(
+        trim=tp, trim_commands=trim_cmd, model=model, model_names=tuple(names), limits=limits,
+        reference=reference))
+
+
 def _no_frame() -> None:
     """Stands in for the second JSBSim frame of a hold when dt_jsbsim = 0.02 s."""
 
@@ -111,7 +124,6 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
     pilot inputs are computed before the flight: ``chain_evaluation="lifted"`` (a block form of
     the same discrete system) or ``"stepwise"`` (:meth:`ModelMatchingController.step` per
     sample), equal to rounding."""
-    from .controllers.base import FlightContext
     from .host import MODEL, Host, trim_commands
 
     if chain_evaluation not in ("lifted", "stepwise"):
@@ -141,11 +153,7 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
 
     ff = (ff_cmds + trim_cmd).tolist()  # trim + Ḡ output, one 5-list per row
     gusty = spec.turbulence != "none" or flight_ctl.gust is not None
-    reference = (model[:, [list(ctl.model_names).index(n) for n in MATCHED]].tolist()
-                 if flight_ctl.gust is not None else None)
-    law = flight_ctl.law(FlightContext(
-        trim=tp, trim_commands=trim_cmd, model=model, model_names=ctl.model_names, limits=limits,
-        reference=reference))
+    law = _law(flight_ctl, tp, trim_cmd, model, limits)
     t_loop0 = time.perf_counter()
     stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt,
                                       host.read_with_gust if gusty else host.read_matched)
