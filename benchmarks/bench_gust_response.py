@@ -1,7 +1,13 @@
 """The target's gust response in place of the host's (issue 25): the judged table, and its cost.
 
 Usage: python benchmarks/bench_gust_response.py [--levels light moderate severe]
-           [--seeds 1 2 3] [--targets b747 jetstar] [--cost-only] [--table-only]
+           [--seeds 1 2 3] [--targets b747 jetstar] [--pilot-filter paper|minimal]
+           [--exceedance] [--cost-only] [--table-only]
+
+``--exceedance`` adds two levels lighter than MIL-F-8785C's "light" (probability of exceedance
+1e-2), for the largest turbulence the B747's DLC can hold (docs/gusts.md): JSBSim's Milspec
+severity indices 1 (2e-1) and 2 (1e-1), registered for this process only as ``pe2e-1`` and
+``pe1e-1``.
 
 Table: every target × scenario (the doublets and the turn) × turbulence level × seed, flown with
 the paper's configuration and with exact + 2dof under ``--gust-response host`` and ``target``
@@ -41,12 +47,13 @@ CONFIGS = (  # (gust response, feedforward, feedback, rotary gust measured)
 )
 
 
-def one(target, scenario, level, seed, config, design=None) -> dict:
+def one(target, scenario, level, seed, config, pilot_filter="paper") -> dict:
     response, ff, fb, rotary = config
     spec = FlightSpec(target, scenario, feedforward=ff, feedback=fb, turbulence=level, seed=seed,
-                      gust_response=response, gust_rotary=rotary)
+                      gust_response=response, gust_rotary=rotary,
+                      pilot_filter=pilot_filter if ff == "exact" else "paper")
     try:
-        r = fly(spec, design)
+        r = fly(spec)
     except IfsError as exc:
         return {"error": str(exc)}
     v, h = r.metrics["variables"], r.history
@@ -59,11 +66,12 @@ def one(target, scenario, level, seed, config, design=None) -> dict:
             "travel": max((b["position_pct"], a) for a, b in budget.items()), "est": est}
 
 
-def table(targets, levels, seeds) -> None:
+def table(targets, levels, seeds, pilot_filter="paper") -> None:
     for target in targets:
         for level in levels:
             for config in CONFIGS:
-                rows = [one(target, s, level, seed, config) for s in SCENARIOS for seed in seeds]
+                rows = [one(target, s, level, seed, config, pilot_filter) for s in SCENARIOS
+                        for seed in seeds]
                 ok = [r for r in rows if "error" not in r]
                 spans = defaultdict(list)
                 for r in ok:
@@ -111,6 +119,16 @@ def cost(repeat: int) -> None:
     print(f"peak memory: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
 
+def register_exceedance_levels() -> tuple[str, ...]:
+    """JSBSim's Milspec severity indices 1 and 2, lighter than "light", for this process."""
+    from ifs_testbed import flightspec, host, names
+
+    extra = {"pe2e-1": (1, 0.0), "pe1e-1": (2, 0.0)}  # index, wind at 20 ft (unused > 2000 ft)
+    host.TURBULENCE.update(extra)
+    names.TURBULENCE_LEVELS = flightspec.TURBULENCE_LEVELS = (*names.TURBULENCE_LEVELS, *extra)
+    return tuple(extra)
+
+
 def _trim():
     from ifs_testbed.condition import NOMINAL
     from ifs_testbed.trim import trim
@@ -124,11 +142,16 @@ def main() -> None:
     ap.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
     ap.add_argument("--targets", nargs="+", default=["b747", "jetstar"])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--pilot-filter", default="paper", choices=["paper", "minimal"])
+    ap.add_argument("--exceedance", action="store_true")
     ap.add_argument("--cost-only", action="store_true")
     ap.add_argument("--table-only", action="store_true")
     a = ap.parse_args()
+    levels = list(a.levels)
+    if a.exceedance:
+        levels = [*register_exceedance_levels(), *levels]
     if not a.cost_only:
-        table(a.targets, a.levels, a.seeds)
+        table(a.targets, levels, a.seeds, a.pilot_filter)
     if not a.table_only:
         cost(a.repeat)
 

@@ -23,9 +23,16 @@ def test_campaign_with_studies_reports_both(campaign_dir):
     assert not result.failed
     gusts = pd.read_csv(tmp_path / "gusts.csv")
     assert set(gusts["variable"]) == {"u", "w", "theta_deg", "v", "phi_deg"}
-    assert (gusts["raw"] > gusts["calm"]).all()  # turbulence spoils the raw match...
-    assert (gusts["maneuverability"] < gusts["raw"]).all()  # ...far less the pilot response
+    host = gusts[gusts["gust_response"] == "host"]
+    assert (host["raw"] > host["calm"]).all()  # turbulence spoils the raw match...
+    assert (host["maneuverability"] < host["raw"]).all()  # ...far less the pilot response
     assert set(gusts["feedforward"]) == {"lmi", "exact"}  # every configuration, side by side
+    # issue 25: the target's gust response, judged against the target in the same air
+    key = ["feedforward", "feedback", "target", "scenario", "seed", "variable"]
+    both = host.merge(gusts[gusts["gust_response"] == "target"], on=key, suffixes=("", "_t"))
+    assert len(both) == len(host) > 0
+    # (light, 12 s, feedforward only: measured 2.7x closer than the host's own at worst)
+    assert (both["target_in_gust_t"] < both["target_in_gust"] / 2).all()
     sweep = pd.read_csv(tmp_path / "sweep.csv")
     assert set(sweep["design"]) == {"nominal", "scheduled"}
     assert set(zip(sweep["tas_mps"], sweep["altitude_m"], strict=True)) == {(62.0, 2200.0),

@@ -9,9 +9,10 @@ JSBSim's own Milspec Dryden turbulence: each manoeuvre is flown three times with
 - in the same turbulence without the pilot input.
 
 The difference of the last two host responses is the host's response to the pilot alone; its
-NRMSE against the model is the *maneuverability* figure. Same seed and a fresh JSBSim session per
-run make the turbulence sequences identical, so the difference cancels the gust response exactly
-as far as the host is linear.
+NRMSE against the model's (the difference of the two models: the model itself with the host's
+gust response, the model's pilot part with the target's) is the *maneuverability* figure. Same
+seed and a fresh JSBSim session per run make the turbulence sequences identical, so the
+difference cancels the gust response exactly as far as the host is linear.
 
 Each turbulent run is flown with every gust response asked for (issue 25): ``host``, the host's
 own gust response as the paper flies it, and ``target``, the target's response to the measured
@@ -97,9 +98,12 @@ def tabulate(outcomes: dict, design_path: Path, targets: Sequence[str],
                     (raw_hist, raw_m), (free_hist, _) = (_history(gust[0].path),
                                                          _history(gust[1].path))
                     for var in calm_m["judged"]:
+                        # the pilot's part of host and model (the model's gust part, with the
+                        # target's gust response, cancels as the host's does)
                         pilot_only = raw_hist[f"host_{var}"] - free_hist[f"host_{var}"]
+                        model_pilot = raw_hist[f"model_{var}"] - free_hist[f"model_{var}"]
                         man = variable_metrics(pilot_only.to_numpy(),
-                                               raw_hist[f"model_{var}"].to_numpy())["nrmse"]
+                                               model_pilot.to_numpy())["nrmse"]
                         c = calm_m["variables"][var]["nrmse"]
                         raw_v = raw_m["variables"][var]
                         rows.append({"feedforward": feedforward, "feedback": feedback,
