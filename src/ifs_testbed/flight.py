@@ -20,6 +20,7 @@ from .condition import NOMINAL, FlightCondition
 from .errors import DesignFileError
 from .flightspec import FlightSpec
 from .loop import FlightResult, fly_loaded
+from .names import DEFAULT_ENGINE
 from .scenarios import Scenario, load_scenario
 
 Figures = Callable[..., list[Path]]
@@ -124,12 +125,18 @@ def _fly(spec: FlightSpec, design, host_root: Path | None, chain_evaluation: str
     flight_ctl = controllers.build(target, design, spec.feedforward, spec.feedback,
                                    host_alpha0_rad=tp.alpha_rad, pilot_filter=spec.pilot_filter,
                                    dt=spec.dt)
-    t_load = time.perf_counter() - t0
     loaded = spec.replace(target=target, scenario=scenario)
+    if spec.engine != DEFAULT_ENGINE:  # the exported C flies (issue 26)
+        from .export.engine import compiled_controller
+
+        flight_ctl = compiled_controller(flight_ctl, loaded, tp, host_root)
+    t_load = time.perf_counter() - t0
     result = fly_loaded(loaded, flight_ctl, tp, host_root=host_root,
                         chain_evaluation=chain_evaluation)
     result.info["aircraft_sha256"] = design.aircraft_sha256
     result.info["load_s"] = t_load
+    if spec.engine != DEFAULT_ENGINE:
+        result.info["engine"] = spec.engine
     if host_root is not None:
         result.info["host_overrides"] = dict(spec.host_overrides)
     return result

@@ -17,7 +17,7 @@ from typing import Any
 from .condition import NOMINAL, FlightCondition
 from .controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD, check_configuration
 from .errors import IfsError
-from .names import DEFAULT_PILOT_FILTER, TURBULENCE_LEVELS
+from .names import DEFAULT_ENGINE, DEFAULT_PILOT_FILTER, ENGINES, TURBULENCE_LEVELS
 from .signals import DT
 
 RATE_HZ = 1.0 / DT
@@ -61,7 +61,9 @@ class FlightSpec:
     ``pilot=False`` flies it with no pilot input. ``dt_jsbsim`` is JSBSim's frame (None:
     :data:`FRAMES_PER_SAMPLE` per loop sample, :data:`DT_JSBSIM` at 50 Hz). ``pilot_filter``
     names the filter on the pilot's inputs (:data:`ifs_testbed.names.PILOT_FILTERS`: the
-    paper's, or the minimal one the exact feedforward can fly).
+    paper's, or the minimal one the exact feedforward can fly). ``engine`` names what computes
+    the commands every sample (:data:`ifs_testbed.names.ENGINES`: the Python controller, or
+    the exported C compiled and loaded through ctypes, :mod:`ifs_testbed.export.engine`).
     """
 
     target: Any
@@ -77,6 +79,7 @@ class FlightSpec:
     pilot: bool = True
     dt_jsbsim: float | None = None
     pilot_filter: str = DEFAULT_PILOT_FILTER
+    engine: str = DEFAULT_ENGINE
 
     def __post_init__(self) -> None:
         fix = object.__setattr__
@@ -108,6 +111,8 @@ class FlightSpec:
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0):
             raise IfsError(f"rate {self.rate_hz} Hz: give a positive loop rate")
         frames_per_sample(self.dt_jsbsim, self.dt)
+        if self.engine not in ENGINES:
+            raise IfsError(f"unknown engine {self.engine!r}; choose one of {', '.join(ENGINES)}")
         if not isinstance(self.pilot, bool):
             raise IfsError(f"pilot must be True or False, not {self.pilot!r}")
 
@@ -134,6 +139,8 @@ class FlightSpec:
         d["condition"] = self.condition.to_dict()
         if self.pilot_filter == DEFAULT_PILOT_FILTER:
             del d["pilot_filter"]  # the paper's filter: the record (and key) as before
+        if self.engine == DEFAULT_ENGINE:
+            del d["engine"]  # the Python controller: the record (and key) as before
         if self.host_overrides:
             d["host_overrides"] = [list(p) for p in self.host_overrides]
         else:

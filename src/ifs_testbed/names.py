@@ -20,6 +20,14 @@ PILOT_FILTERS = {
 """The pilot filters a flight may ask for (``--pilot-filter``), with their descriptions."""
 DEFAULT_PILOT_FILTER = "paper"
 
+ENGINES = {
+    "python": "the controller as Python runs it (controllers/)",
+    "c": "the exported C controller, compiled with the system compiler and loaded through "
+         "ctypes (docs/export.md)",
+}
+"""What computes the commands every sample (``--engine``, issue 26)."""
+DEFAULT_ENGINE = "python"
+
 RENAMED_OPTIONS = {"--inverse": "--feedforward", "--inverses": "--feedforwards",
                    "--controller": "--feedback", "--controllers": "--feedbacks"}
 """Spellings of earlier versions, refused in one line that names the new one (cli.py)."""

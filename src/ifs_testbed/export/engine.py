@@ -1,0 +1,153 @@
+"""The compiled step flown in the 50 Hz loop (``fly --engine c``), loaded through ctypes.
+
+:func:`compiled_controller` turns a built Python
+:class:`~ifs_testbed.controllers.base.FlightController` into one whose only sampled law is the
+exported C step: every sample the loop hands the law the host's measured (u, w, θ, v, φ, h), and
+the C computes the whole controller (feedforward chain, (11)–(12), K) from the sample's pilot
+inputs and those measurements, as ``ifs_controller_step`` would on a flight computer. The Python
+chain's planned rows still feed the time history's model columns; the commands are the C's.
+
+Per sample, Python's part is one ctypes call of a small adapter (``ifs_engine_step``, compiled
+with the controller, not part of the export): it writes row k's pilot inputs and the measured
+deviations from trim (the ``host_*`` columns' units) into the step's ``in[]``, calls
+``ifs_controller_step`` and leaves ``out[]`` in row k of an array; the law returns that row's
+five commands as a tuple (``struct.unpack_from``).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import dataclasses
+import functools
+import struct
+from pathlib import Path
+
+import numpy as np
+
+from . import codegen
+from .compiler import cached_library
+from .contract import ExportedController, ExportError, exported_controller
+
+ADAPTER = """\
+/* ifs_engine.c: the testbed's adapter around the exported step (not part of the export). */
+#include "ifs_controller.h"
+
+#define DEG_PER_RAD {deg}
+
+int ifs_engine_step(ifs_controller_state *s, const double *pilot, double *out, long k, long n,
+                    double u, double w, double theta, double v, double phi)
+{{
+    double in[IFS_CONTROLLER_N_INPUTS];
+    int j;
+    if (k < 0 || k >= n) return -1;
+    for (j = 0; j < {np}; ++j) in[j] = pilot[k * {np} + j];
+    in[{np}] = u - {u0};
+    in[{np} + 1] = w - {w0};
+    in[{np} + 2] = (theta - {th0}) * DEG_PER_RAD;
+    in[{np} + 3] = v;
+    in[{np} + 4] = phi * DEG_PER_RAD;
+    ifs_controller_step(s, in, out + k * IFS_CONTROLLER_N_OUTPUTS);
+    return 0;
+}}
+"""
+
+
+def sources(ec: ExportedController, adapter: bool = False) -> dict[str, str]:
+    """The exported C (file name → text), with the engine's adapter if ``adapter``."""
+    files = {f"{codegen.NAME}.h": codegen.header(ec), f"{codegen.NAME}.c": codegen.source(ec)}
+    if adapter:
+        u0, w0, th0 = ec.trim_host
+        files["ifs_engine.c"] = ADAPTER.format(
+            deg=codegen.num(codegen.DEG_PER_RAD), np=ec.n_pilot, u0=codegen.num(u0),
+            w0=codegen.num(w0), th0=codegen.num(th0))
+    return files
+
+
+class CompiledController:
+    """The exported step of one :class:`ExportedController` in a shared library: a fresh state
+    per :meth:`new_state`, :meth:`step` for one sample, :meth:`run` for many rows."""
+
+    def __init__(self, ec: ExportedController, library: Path | None = None) -> None:
+        self.ec = ec
+        self.path = library or cached_library(sources(ec, adapter=True), codegen.NAME)
+        self.lib = _load(str(self.path))
+        self.n_in, self.n_out = len(ec.inputs), len(ec.outputs)
+
+    def new_state(self) -> ctypes.Array:
+        """A state at trim (``ifs_controller_init``)."""
+        size = self.lib.ifs_controller_state_size()
+        state = (ctypes.c_double * (-(-size // 8)))()
+        self.lib.ifs_controller_init(state)
+        return state
+
+    def run(self, inputs: np.ndarray) -> np.ndarray:
+        """Rows of inputs (N × inputs, the manifest's order) through a fresh state → N × outputs."""
+        inputs = np.ascontiguousarray(inputs, dtype=float)
+        if inputs.ndim != 2 or inputs.shape[1] != self.n_in:
+            raise ExportError(f"the step takes {self.n_in} inputs a row, not {inputs.shape}")
+        out = np.empty((len(inputs), self.n_out))
+        state = self.new_state()
+        step = self.lib.ifs_controller_step
+        pin, pout = inputs.ctypes.data, out.ctypes.data
+        for k in range(len(inputs)):
+            step(state, pin + 8 * k * self.n_in, pout + 8 * k * self.n_out)
+        return out
+
+    def law(self, pilot: np.ndarray):
+        """The loop's sampled law ``(k, c, y) -> commands`` over the planned pilot rows
+        (N × the chain's roles): the C computes everything; ``c`` (Python's plan) is not used."""
+        pilot = np.ascontiguousarray(pilot, dtype=float)
+        n = len(pilot)
+        out = np.zeros((n, self.n_out))
+        state = self.new_state()
+        step = functools.partial(self.lib.ifs_engine_step, state, pilot.ctypes.data,
+                                 out.ctypes.data)
+        unpack = struct.Struct("5d").unpack_from
+        buf = memoryview(out).cast("B")
+        stride = 8 * self.n_out
+
+        def law(k: int, c, y) -> tuple:
+            if step(k, n, y[0], y[1], y[2], y[3], y[4]):
+                raise ExportError(f"sample {k} is beyond the {n} planned pilot rows")
+            return unpack(buf, k * stride)
+
+        law.keep = (pilot, out, state)  # alive as long as the law
+        law.outputs = out
+        return law
+
+
+@functools.lru_cache(maxsize=32)
+def _load(path: str) -> ctypes.CDLL:
+    lib = ctypes.CDLL(path)
+    lib.ifs_controller_state_size.restype = ctypes.c_size_t
+    lib.ifs_controller_state_size.argtypes = []
+    lib.ifs_controller_init.argtypes = [ctypes.c_void_p]
+    lib.ifs_controller_reset.argtypes = [ctypes.c_void_p]
+    lib.ifs_controller_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    lib.ifs_controller_step.restype = None
+    if hasattr(lib, "ifs_engine_step"):
+        lib.ifs_engine_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p,
+                                        ctypes.c_long, ctypes.c_long, *(ctypes.c_double,) * 5]
+        lib.ifs_engine_step.restype = ctypes.c_int
+    return lib
+
+
+def compiled_controller(flight_ctl, spec, tp, host_root: Path | None = None):
+    """``flight_ctl`` flying the exported C instead of its Python laws, for the loaded ``spec``
+    at trim ``tp`` (aircraft files under ``host_root``, default the project's)."""
+    from .. import paths
+    from ..host import MODEL
+    from ..pilot import pilot_schedule
+    from ..saturation import actuator_limits
+
+    root = Path(host_root or paths.aircraft_root())
+    limits = actuator_limits(root / MODEL / f"{MODEL}.xml")
+    ec = exported_controller(flight_ctl, tp, limits)
+    compiled = CompiledController(ec)
+    _, pilot, _, _ = pilot_schedule(spec.scenario, spec.target, flight_ctl.chain, spec.duration_s,
+                                    spec.pilot)
+
+    def factory(design, context):
+        return compiled.law(pilot)
+
+    return dataclasses.replace(flight_ctl, laws=(factory,))
