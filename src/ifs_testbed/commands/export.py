@@ -1,0 +1,58 @@
+"""``ifs-testbed export``: one configuration's controller as C99, ``manifest.json`` and an FMI 2.0
+co-simulation FMU, for a flight computer or a hardware-in-the-loop rig (docs/export.md).
+
+The folder is built beside ``--out`` and renamed into place only when everything is written and
+the C has compiled warning-free (``cc -std=c99 -Wall -Wextra -pedantic -Werror``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import IfsError
+from .common import add_condition_args, add_configuration_args, condition_from_args
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("export", help="write a configuration's controller as C99 and an FMU",
+                       description=__doc__)
+    p.add_argument("--target", required=True, help="target name (b747, jetstar) or TOML path")
+    p.add_argument("--design", required=True, type=Path,
+                   help="design JSON (ifs-testbed design --out FILE.json)")
+    add_condition_args(p)
+    add_configuration_args(p)
+    p.add_argument("--no-fmu", action="store_true", help="write the C and the manifest only")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.set_defaults(func=_run)
+
+
+def _check_out(out: Path) -> None:
+    """Refuse an ``--out`` that would destroy something other than an earlier export."""
+    if out.is_file():
+        raise IfsError(f"--out {out} is a file; give a folder for the exported controller")
+    if out.resolve() == Path.cwd().resolve():
+        raise IfsError("--out is the current folder; give a new folder for the export")
+    if out.is_dir() and any(out.iterdir()) and not (out / "manifest.json").is_file():
+        raise IfsError(f"--out {out} holds other files (it is not the folder of an earlier "
+                       "'export'); give a new or empty folder")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ..atomic import atomic_dir
+    from ..export.contract import for_configuration
+    from ..export.write import write_export
+
+    _check_out(args.out)
+    if not args.design.is_file():
+        raise IfsError(f"--design {args.design}: no such file")
+    if not (args.rate_hz > 0):
+        raise IfsError(f"--rate-hz {args.rate_hz}: give a positive loop rate")
+    ec = for_configuration(args.target, args.design, args.feedforward, args.feedback,
+                           condition_from_args(args), args.pilot_filter, args.rate_hz)
+    with atomic_dir(args.out) as tmp:
+        written = write_export(ec, tmp, with_fmu=not args.no_fmu)
+    print(f"{ec.meta['target']}: {args.feedforward} + {args.feedback}, {len(ec.inputs)} inputs, "
+          f"{len(ec.outputs)} outputs, {ec.dt:g} s")
+    print(f"wrote {args.out}/" + ", ".join(p.name for p in written))
+    return 0
