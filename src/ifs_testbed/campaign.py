@@ -20,7 +20,7 @@ from .controllers import FEEDBACKS, FEEDFORWARDS, PAPER, check_configuration
 from .flightspec import RATE_HZ
 from .names import CAMPAIGN_SCENARIOS as DEFAULT_SCENARIOS
 from .names import CAMPAIGN_TARGETS as DEFAULT_TARGETS
-from .names import DEFAULT_PILOT_FILTER
+from .names import DEFAULT_ENGINE, DEFAULT_PILOT_FILTER
 from .runs import RunOutcome, RunSpec, collect_metrics, ensure_design, make_executor, run_all
 from .studies import Study, StudyContext, run_studies, shared_flight, write_csv
 from .studies.conditions import ConditionStudy, grid
@@ -107,11 +107,13 @@ def run_campaign(out_dir: Path, workers: int = 2, scheduler: str | None = None,
                  feedforwards: Sequence[str] = DEFAULT_FEEDFORWARDS,
                  feedbacks: Sequence[str] = DEFAULT_FEEDBACKS,
                  pilot_filter: str = DEFAULT_PILOT_FILTER,
-                 rate_hz: float = RATE_HZ) -> CampaignResult:
+                 rate_hz: float = RATE_HZ,
+                 engine: str = DEFAULT_ENGINE) -> CampaignResult:
     """The main job: design at the nominal condition (cached), fly every run (each target ×
     scenario with every feedforward × feedback named), the ``studies`` (default: the fidelity
     sweeps of every target), table, report; every run behind the pilot filter
-    ``pilot_filter``, at the loop rate ``rate_hz`` (the design made for it)."""
+    ``pilot_filter``, at the loop rate ``rate_hz`` (the design made for it); the runs'
+    commands computed by ``engine`` (``names.ENGINES``; the studies fly the Python one)."""
     from .plots.flight import plot_flight
     from .report import write_report
 
@@ -120,12 +122,18 @@ def run_campaign(out_dir: Path, workers: int = 2, scheduler: str | None = None,
     for ff, fb in configs:
         check_configuration(ff, fb, pilot_filter)
     _check_shortened(duration_s, scenarios, studies)
+    if engine != DEFAULT_ENGINE:  # no compiler: one line now, not a failure in every run
+        from .export.compiler import require_compiler
+
+        require_compiler(f"--engine {engine}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     design_path, _ = ensure_design(NOMINAL, out_dir / "designs", 1.0 / rate_hz)
     _design_figures(design_path)
     shared = shared_flight(pilot_filter, rate_hz)
-    specs = plan(design_path, targets, scenarios, configs, duration_s=duration_s, **shared)
+    engines = {} if engine == DEFAULT_ENGINE else {"engine": engine}
+    specs = plan(design_path, targets, scenarios, configs, duration_s=duration_s, **shared,
+                 **engines)
     executor, close = make_executor(workers, scheduler,
                                     preload=("ifs_testbed.flight", "ifs_testbed.plots.flight"))
     try:

@@ -41,7 +41,7 @@ from .condition import NOMINAL, FlightCondition
 from .controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD
 from .errors import IfsError
 from .flightspec import RATE_HZ, FlightSpec
-from .names import DEFAULT_PILOT_FILTER
+from .names import DEFAULT_ENGINE, DEFAULT_PILOT_FILTER
 from .provenance import key_versions, provenance
 from .signals import DT
 
@@ -85,6 +85,8 @@ class RunSpec(FlightSpec):
             parts.append(f"{self.pilot_filter}-filter")
         if self.rate_hz != RATE_HZ:
             parts.append(f"{self.rate_hz:g}hz")
+        if self.engine != DEFAULT_ENGINE:
+            parts.append(f"{self.engine}-engine")
         if self.host_overrides:
             parts.append("host-" + _sha_of([list(p) for p in self.host_overrides])[:12])
         return "__".join(parts)

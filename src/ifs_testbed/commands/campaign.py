@@ -10,7 +10,7 @@ from ..condition import GRID_ALTITUDE_M, GRID_TAS_MPS, PAPER_CONDITIONS
 from ..controllers import PAPER
 from ..errors import IfsError
 from ..names import CAMPAIGN_SCENARIOS, CAMPAIGN_TARGETS, TURBULENCE_LEVELS
-from .common import add_configuration_args
+from .common import add_configuration_args, add_engine_arg
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scenarios", nargs="+", default=list(CAMPAIGN_SCENARIOS),
                    help="scenario names or TOML paths")
     add_configuration_args(p, many=True)
+    add_engine_arg(p)
     p.add_argument("--duration", type=float, default=None,
                    help="shorten every run to this many seconds (smoke tests); at most the "
                         "shortest scenario's")
@@ -76,7 +77,8 @@ def _run(args: argparse.Namespace) -> int:
                           duration_s=args.duration, retry_failed=args.retry_failed,
                           progress=not args.no_progress, studies=studies,
                           feedforwards=args.feedforwards, feedbacks=args.feedbacks,
-                          pilot_filter=args.pilot_filter, rate_hz=args.rate_hz)
+                          pilot_filter=args.pilot_filter, rate_hz=args.rate_hz,
+                          engine=args.engine)
     m = result.metrics
     print(f"report: {result.report}")
     reused = sum(o.status == "skipped" for o in result.outcomes)

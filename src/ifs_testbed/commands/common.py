@@ -6,7 +6,7 @@ import argparse
 
 from ..condition import NOMINAL, FlightCondition
 from ..controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD, FEEDBACKS, FEEDFORWARDS, Entry
-from ..names import DEFAULT_PILOT_FILTER, PILOT_FILTERS
+from ..names import DEFAULT_ENGINE, DEFAULT_PILOT_FILTER, ENGINES, PILOT_FILTERS
 
 
 def add_condition_args(parser: argparse.ArgumentParser) -> None:
@@ -53,3 +53,10 @@ def add_configuration_args(p: argparse.ArgumentParser, many: bool = False) -> No
                        help=f"{ff} (default {DEFAULT_FEEDFORWARD})")
         p.add_argument("--feedback", choices=list(FEEDBACKS), default=DEFAULT_FEEDBACK,
                        help=f"{fb} (default {DEFAULT_FEEDBACK})")
+
+
+def add_engine_arg(p: argparse.ArgumentParser) -> None:
+    """``--engine``: what computes the commands every sample (``names.ENGINES``, issue 26)."""
+    listing = "; ".join(f"{k}: {v}" for k, v in ENGINES.items())
+    p.add_argument("--engine", choices=list(ENGINES), default=DEFAULT_ENGINE,
+                   help=f"{listing} (default {DEFAULT_ENGINE})")

@@ -14,7 +14,7 @@ from ..atomic import atomic_dir
 from ..condition import NOMINAL
 from ..errors import IfsError
 from ..names import TURBULENCE_LEVELS
-from .common import add_condition_args, add_configuration_args, condition_from_args
+from .common import add_condition_args, add_configuration_args, add_engine_arg, condition_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="design JSON (default: design the nominal inverse now)")
     add_condition_args(p)
     add_configuration_args(p)
+    add_engine_arg(p)
     p.add_argument("--turbulence", default="none", choices=list(TURBULENCE_LEVELS),
                    help="JSBSim Milspec Dryden turbulence level (default none)")
     p.add_argument("--seed", type=int, default=0, help="turbulence random seed")
@@ -59,7 +60,7 @@ def _run(args: argparse.Namespace) -> int:
     spec = FlightSpec(args.target, args.scenario, condition_from_args(args), args.feedforward,
                       args.feedback, turbulence=args.turbulence, seed=args.seed,
                       duration_s=args.duration, pilot_filter=args.pilot_filter,
-                      rate_hz=args.rate_hz)
+                      rate_hz=args.rate_hz, engine=args.engine)
     check_shortened([args.scenario], args.duration)  # before the design: never clipped
     if args.seed and args.turbulence == "none":
         print("note: --seed has no effect without --turbulence", file=sys.stderr)
