@@ -80,18 +80,28 @@ class CompiledController:
         self.lib.ifs_controller_init(state)
         return state
 
-    def run(self, inputs: np.ndarray) -> np.ndarray:
-        """Rows of inputs (N × inputs, the manifest's order) through a fresh state → N × outputs."""
+    def run(self, inputs: np.ndarray, state: ctypes.Array | None = None) -> np.ndarray:
+        """Rows of inputs (N × inputs, the manifest's order) through ``state`` (default a fresh
+        one, at trim) → N × outputs."""
         inputs = np.ascontiguousarray(inputs, dtype=float)
         if inputs.ndim != 2 or inputs.shape[1] != self.n_in:
             raise ExportError(f"the step takes {self.n_in} inputs a row, not {inputs.shape}")
         out = np.empty((len(inputs), self.n_out))
-        state = self.new_state()
+        state = self.new_state() if state is None else state
         step = self.lib.ifs_controller_step
         pin, pout = inputs.ctypes.data, out.ctypes.data
         for k in range(len(inputs)):
             step(state, pin + 8 * k * self.n_in, pout + 8 * k * self.n_out)
         return out
+
+    def saturated_steps(self, state: ctypes.Array) -> int:
+        """The state's count of samples whose K increment the anti-windup cut (0 without K):
+        the ``unsigned long`` after the state's doubles (codegen.header's struct)."""
+        mf = self.ec.model_following
+        if mf is None:
+            return 0
+        offset = 8 * (self.ec.n_chain + mf.n + 5)
+        return ctypes.c_ulong.from_buffer(state, offset).value
 
     def law(self, pilot: np.ndarray):
         """The loop's sampled law ``(k, c, y) -> commands`` over the planned pilot rows

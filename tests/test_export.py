@@ -1,0 +1,301 @@
+"""The exported controller (issue 26): C99 that compiles strictly, holds the numbers Python flies,
+reproduces the logged commands of every configuration, flies the loop (``--engine c``) as the
+Python controller does, and an FMU that FMPy validates and simulates like it.
+
+The C is compiled with the system compiler once per configuration per session (module fixture);
+without one these tests are skipped, except the one-line refusal that a missing compiler gives.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from ifs_testbed import cli, controllers
+from ifs_testbed.export.compiler import STRICT, find_compiler
+
+CC = find_compiler()
+needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler ($CC, cc, gcc, clang) here")
+CONFIGS = [(ff, fb) for ff in controllers.FEEDFORWARDS for fb in controllers.FEEDBACKS]
+SCENARIOS = ("elevator-doublet", "rudder-doublet")
+EXACT = 1e-12
+"""The bit comparison's bound, relative to each column's peak (issue 26)."""
+WHOLE_FLIGHT = 1e-9
+"""A whole flight under --engine c against the Python one, relative to each column's peak."""
+FLOOR = 1e-12
+"""Absolute floor (column units) of the whole-flight comparison: a column the scenario does not
+excite peaks at ~1e-6 and carries the rounding of the host's ~66 m/s state (ulp ~1.4e-14)."""
+
+
+def _columns(ec):
+    return [s.column for s in ec.outputs]
+
+
+@pytest.fixture(scope="module")
+def flown(session_design, session_trim):
+    """Per configuration: the exported controller, its compiled step, the Python controller as
+    built, the actuator limits, and one Python flight per scenario."""
+    if CC is None:
+        pytest.skip("no C compiler ($CC, cc, gcc, clang) here")
+    from ifs_testbed import flight, paths
+    from ifs_testbed.export.contract import exported_controller
+    from ifs_testbed.export.engine import CompiledController
+    from ifs_testbed.flightspec import FlightSpec
+    from ifs_testbed.host import MODEL
+    from ifs_testbed.saturation import actuator_limits
+    from ifs_testbed.targets import load_target
+
+    target = load_target("b747")
+    limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
+    out = {}
+    for ff, fb in CONFIGS:
+        ctl = controllers.build(target, session_design, ff, fb,
+                                host_alpha0_rad=session_trim.alpha_rad)
+        ec = exported_controller(ctl, session_trim, limits)
+        flights = {s: flight.fly(FlightSpec("b747", s, feedforward=ff, feedback=fb),
+                                 session_design) for s in SCENARIOS}
+        out[ff, fb] = (ec, CompiledController(ec), ctl, limits, flights)
+    return out
+
+
+@needs_cc
+@pytest.mark.parametrize("config", CONFIGS, ids=lambda c: "+".join(c))
+def test_the_c_fed_the_logged_inputs_gives_the_logged_commands(flown, session_trim, config):
+    """Every configuration: the logged inputs through the C reproduce the logged commands within
+    1e-12 of each column's peak, or, where the Python controller's own two evaluations of the
+    same numbers (its planned, lifted chain and the chain stepped) already differ by more, within
+    a few times that spread; the model outputs within 1e-12."""
+    from ifs_testbed.export.replay import deviations, history_inputs, python_commands
+
+    ec, compiled, ctl, limits, flights = flown[config]
+    cmds = _columns(ec)[:5]
+    for scenario, result in flights.items():
+        h = result.history
+        inputs = history_inputs(h, ec)
+        got = compiled.run(inputs)
+        dev_c = deviations(h, got, _columns(ec))
+        stepped, _ = python_commands(ctl, session_trim, limits, inputs, ec)
+        spread = deviations(h, stepped, cmds)
+        for name in cmds:
+            bound = max(EXACT, 4 * spread[name])
+            assert dev_c[name] <= bound, (scenario, name, dev_c[name], spread[name])
+        for name in _columns(ec)[5:]:
+            assert dev_c[name] <= EXACT, (scenario, name, dev_c[name])
+
+
+@needs_cc
+def test_the_anti_windup_takes_the_same_branches_as_python(flown, session_trim):
+    """Inputs that drive K into its limits: the C cuts the same samples as Python's
+    ModelFollowingFeedback and gives the same commands within 1e-12 of the peak."""
+    from ifs_testbed.export.replay import deviations, python_commands
+
+    config = CONFIGS[-1]  # exact + 2dof: a well-conditioned chain (lmi: see test above)
+    ec, compiled, ctl, limits, _ = flown[config]
+    rng = np.random.default_rng(7)
+    n = 400
+    inputs = np.zeros((n, len(ec.inputs)))
+    inputs[:, : ec.n_pilot] = 0.02 * np.cumsum(rng.standard_normal((n, ec.n_pilot)), axis=0)
+    inputs[:, ec.n_pilot:] = 3.0 * np.cumsum(rng.standard_normal((n, 5)), axis=0)
+    state = compiled.new_state()
+    got = compiled.run(inputs, state)
+    want, laws = python_commands(ctl, session_trim, limits, inputs, ec)
+    py_cut = next(law.law.saturated_steps for law in laws if hasattr(law, "law"))
+    assert py_cut > n // 10  # the branches are exercised
+    assert compiled.saturated_steps(state) == py_cut
+    cmds = _columns(ec)[:5]
+    dev = deviations({c: want[:, j] for j, c in enumerate(cmds)}, got[:, :5], cmds)
+    assert max(dev.values()) <= EXACT, dev
+
+
+@needs_cc
+@pytest.mark.parametrize("config", [CONFIGS[0], CONFIGS[-1]], ids=lambda c: "+".join(c))
+def test_a_flight_with_engine_c_reproduces_the_python_flight(flown, session_design, config):
+    from ifs_testbed import flight
+    from ifs_testbed.flightspec import FlightSpec
+
+    flights = flown[config][-1]
+    for scenario, py in flights.items():
+        c = flight.fly(FlightSpec("b747", scenario, feedforward=config[0], feedback=config[1],
+                                  engine="c"), session_design)
+        assert c.info["engine"] == "c" and "engine" not in py.info
+        a, b = py.history, c.history
+        assert list(a.columns) == list(b.columns) and len(a) == len(b)
+        for name in a.columns:
+            ref = a[name].to_numpy()
+            peak = np.nanmax(np.abs(ref))
+            diff = np.nanmax(np.abs(b[name].to_numpy() - ref))
+            assert diff <= WHOLE_FLIGHT * peak + FLOOR, (scenario, name, diff, peak)
+        assert c.metrics["ok"] == py.metrics["ok"]
+
+
+@needs_cc
+def test_the_c_compiles_strictly_alone_with_no_heap_and_no_mutable_global(flown, tmp_path):
+    """The pair compiles with -std=c99 -Wall -Wextra -pedantic -Werror in a program of its own
+    (no Python), calls nothing of the heap, keeps no writable global, and its state size and
+    first outputs are those the ctypes loader sees."""
+    from ifs_testbed.export.engine import sources
+
+    ec, compiled, *_ = flown[CONFIGS[-1]]
+    for name, text in sources(ec).items():
+        (tmp_path / name).write_text(text)
+    main = tmp_path / "main.c"
+    main.write_text(MAIN_C)
+    obj = tmp_path / "ifs_controller.o"
+    subprocess.run([CC, *STRICT, "-c", str(tmp_path / "ifs_controller.c"), "-o", str(obj)],
+                   check=True, capture_output=True)
+    syms = subprocess.run(["nm", str(obj)], check=True, capture_output=True, text=True).stdout
+    entries = [line.split()[-2:] for line in syms.splitlines() if line.strip()]
+    assert not {"D", "d", "B", "b", "C"} & {t for t, _ in entries}, syms  # data, bss, common
+    assert not {"malloc", "calloc", "realloc", "free"} & {n for t, n in entries if t == "U"}
+    exe = tmp_path / "main"
+    proc = subprocess.run([CC, *STRICT, "-o", str(exe), str(main),
+                           str(tmp_path / "ifs_controller.c"), "-lm"], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    printed = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+    size, *values = printed.split()
+    assert int(size) == compiled.lib.ifs_controller_state_size()
+    inputs = np.zeros((3, len(ec.inputs)))
+    inputs[:, 0] = [0.0, 0.01, 0.02]
+    inputs[:, ec.n_pilot + 2] = [0.0, 0.5, 1.0]
+    np.testing.assert_array_equal(np.array(values, dtype=float).reshape(3, -1),
+                                  compiled.run(inputs))
+
+
+MAIN_C = r"""
+#include <stdio.h>
+#include "ifs_controller.h"
+int main(void)
+{
+    ifs_controller_state s;
+    double in[IFS_CONTROLLER_N_INPUTS] = {0}, out[IFS_CONTROLLER_N_OUTPUTS];
+    int k, j;
+    ifs_controller_init(&s);
+    ifs_controller_step(&s, in, out);
+    ifs_controller_reset(&s);
+    printf("%lu\n", (unsigned long)ifs_controller_state_size());
+    for (k = 0; k < 3; ++k) {
+        in[IFS_IN_PILOT_ELEVATOR] = 0.01 * k;
+        in[IFS_IN_HOST_THETA_DEG] = 0.5 * k;
+        ifs_controller_step(&s, in, out);
+        for (j = 0; j < IFS_CONTROLLER_N_OUTPUTS; ++j) printf("%.17g\n", out[j]);
+    }
+    return 0;
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory, session_design_file):
+    """``ifs-testbed export`` of the largest configuration, run once."""
+    if CC is None:
+        pytest.skip("no C compiler ($CC, cc, gcc, clang) here")
+    ff, fb = CONFIGS[-1]
+    out = tmp_path_factory.mktemp("export") / "ctl"
+    assert cli.main(["export", "--target", "b747", "--design", str(session_design_file),
+                     "--feedforward", ff, "--feedback", fb, "--out", str(out)]) == 0
+    return out
+
+
+@needs_cc
+def test_the_export_folder_holds_the_contract(exported, flown, session_design_file):
+    from ifs_testbed.loop import CSV_COLUMNS
+
+    ec = flown[CONFIGS[-1]][0]
+    assert sorted(p.name for p in exported.iterdir()) == [
+        "ifs_controller.c", "ifs_controller.fmu", "ifs_controller.h", "manifest.json"]
+    m = json.loads((exported / "manifest.json").read_text())
+    assert m["dt_s"] == ec.dt
+    assert [s["column"] for s in m["inputs"]] == [s.column for s in ec.inputs]
+    assert [s["column"] for s in m["outputs"]] == _columns(ec)
+    assert {s["column"] for s in (*m["inputs"], *m["outputs"])} <= set(CSV_COLUMNS)
+    assert m["design_sha256"] == hashlib.sha256(session_design_file.read_bytes()).hexdigest()
+    assert m["state_size_bytes"] == flown[CONFIGS[-1]][1].lib.ifs_controller_state_size()
+    assert m["versions"]["ifs_testbed"] and m["versions"]["compiler"]
+    header = (exported / "ifs_controller.h").read_text()
+    for i, s in enumerate(m["inputs"]):
+        assert f"in[{i:2d}]  {s['column']}" in header and s["unit"] in header
+    for j, s in enumerate(m["outputs"]):
+        assert f"out[{j:2d}] {s['column']}" in header
+    assert f"#define IFS_CONTROLLER_DT_S {ec.dt!r}" in header
+    assert m["files"]["ifs_controller.c"] == hashlib.sha256(
+        (exported / "ifs_controller.c").read_bytes()).hexdigest()
+
+
+@needs_cc
+def test_the_fmu_validates_and_simulates_like_the_python_controller(exported, flown):
+    """FMPy finds no problem in the FMU; simulated on a flight's logged inputs, its outputs
+    read after the step from t_k are the C's commands of row k, and so the logged ones."""
+    fmpy = pytest.importorskip("fmpy")
+    from fmpy.validation import validate_fmu
+
+    from ifs_testbed.export.replay import deviations, history_inputs
+
+    fmu = str(exported / "ifs_controller.fmu")
+    assert validate_fmu(fmu) == []
+    ec, compiled, *_, flights = flown[CONFIGS[-1]]
+    h = flights[SCENARIOS[0]].history
+    inputs = history_inputs(h, ec)
+    signals = np.zeros(len(h), dtype=[("time", float)] + [(s.column, float) for s in ec.inputs])
+    signals["time"] = np.arange(len(h)) * ec.dt
+    for j, s in enumerate(ec.inputs):
+        signals[s.column] = inputs[:, j]
+    stop = (len(h) - 1) * ec.dt
+    r = fmpy.simulate_fmu(fmu, stop_time=stop, step_size=ec.dt, output_interval=ec.dt,
+                          input=signals, validate=True)
+    assert len(r) == len(h)
+    got = np.column_stack([r[c] for c in _columns(ec)])[1:]  # row k+1: the step from t_k
+    ctypes_out = compiled.run(inputs)[:-1]
+    dev = deviations({c: ctypes_out[:, j] for j, c in enumerate(_columns(ec))}, got,
+                     _columns(ec))
+    assert max(dev.values()) <= EXACT, dev
+    np.testing.assert_allclose(got[0, :5], ec.trim_commands, atol=0.05)
+
+
+def test_engine_c_without_a_compiler_is_one_line_exit_2(monkeypatch, capsys, tmp_path,
+                                                       session_design_file):
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    for argv in (["fly", "--target", "b747", "--scenario", "elevator-doublet", "--engine", "c",
+                  "--design", str(session_design_file), "--no-plots", "--out",
+                  str(tmp_path / "f")],
+                 ["export", "--target", "b747", "--design", str(session_design_file), "--out",
+                  str(tmp_path / "e")]):
+        assert cli.main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "needs a C compiler" in err, err
+    assert not (tmp_path / "f").exists() and not (tmp_path / "e").exists()
+
+
+def test_a_law_the_export_does_not_know_is_refused_in_one_line(session_design, session_trim):
+    import dataclasses
+
+    from ifs_testbed.export.contract import ExportError, exported_controller
+    from ifs_testbed.targets import load_target
+
+    ctl = controllers.build(load_target("b747"), session_design,
+                            host_alpha0_rad=session_trim.alpha_rad)
+
+    def gust_law(design, context):  # a law of another issue, not exported yet
+        return lambda k, c, y: c
+
+    foreign = dataclasses.replace(ctl, laws=(*ctl.laws, gust_law))
+    with pytest.raises(ExportError, match="cannot be exported yet") as exc:
+        exported_controller(foreign, session_trim, {})
+    assert "\n" not in str(exc.value)
+
+
+def test_the_engine_is_a_flight_setting_recorded_only_when_not_python():
+    from ifs_testbed.errors import IfsError
+    from ifs_testbed.flightspec import FlightSpec
+    from ifs_testbed.runs import RunSpec
+
+    assert "engine" not in FlightSpec("b747", "turn").to_dict()
+    spec = RunSpec(target="b747", scenario="turn", design_path="d.json", engine="c")
+    assert spec.to_dict()["engine"] == "c" and spec.run_id.endswith("__c-engine")
+    assert RunSpec.from_dict(spec.to_dict()) == spec
+    with pytest.raises(IfsError, match="unknown engine"):
+        FlightSpec("b747", "turn", engine="fortran")
