@@ -40,7 +40,7 @@ def _check_out(out: Path) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from ..atomic import atomic_dir
-    from ..export.contract import for_configuration
+    from ..export.configuration import for_configuration
     from ..export.write import write_export
 
     _check_out(args.out)

@@ -3,10 +3,11 @@ flown configuration, and the compiled step flown in the 50 Hz loop (``fly --engi
 
 One job per module: :mod:`.contract` takes a built
 :class:`~ifs_testbed.controllers.base.FlightController` apart into numbers and an I/O contract
-(:class:`~.contract.ExportedController`); :mod:`.codegen` writes the C from it; :mod:`.manifest`
-its ``manifest.json``; :mod:`.fmu` the FMU around the same C; :mod:`.compiler` finds the system
+(:class:`~.contract.ExportedController`); :mod:`.codegen` writes the C from it; :mod:`.fmu`
+the FMU around the same C; :mod:`.compiler` finds the system
 compiler and builds shared libraries; :mod:`.engine` loads the compiled step through ctypes and
-flies it as the loop's sampled law; :mod:`.write` is what ``ifs-testbed export`` writes.
+flies it as the loop's sampled law; :mod:`.replay` is the bit comparison; :mod:`.configuration`
+builds a configuration as a flight would; :mod:`.write` is what ``ifs-testbed export`` writes.
 
 This module imports nothing heavy (the command line reads :data:`ENGINES` from names.py).
 """
