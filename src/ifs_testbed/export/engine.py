@@ -7,11 +7,13 @@ the C computes the whole controller (feedforward chain, (11)–(12), K) from the
 inputs and those measurements, as ``ifs_controller_step`` would on a flight computer. The Python
 chain's planned rows still feed the time history's model columns; the commands are the C's.
 
-Per sample, Python's part is one ctypes call of a small adapter (``ifs_engine_step``, compiled
-with the controller, not part of the export): it writes row k's pilot inputs and the measured
-deviations from trim (the ``host_*`` columns' units) into the step's ``in[]``, calls
-``ifs_controller_step`` and leaves ``out[]`` in row k of an array; the law returns that row's
-five commands as a tuple (``struct.unpack_from``).
+Per sample, Python's part is one ``struct.pack_into`` of the measurements and the sample index
+into a small adapter's struct and one ctypes call without arguments beyond its address
+(``ifs_engine_step``, compiled with the controller, not part of the export; a ctypes argument
+costs ~0.25 µs, so the measurements do not go as arguments). The adapter writes row k's pilot
+inputs and the measured deviations from trim (the ``host_*`` columns' units) into the step's
+``in[]``, calls ``ifs_controller_step`` and leaves ``out[]`` in row k of an array; the law
+returns that row's five commands as a tuple (``struct.unpack_from``).
 """
 
 from __future__ import annotations
@@ -34,22 +36,39 @@ ADAPTER = """\
 
 #define DEG_PER_RAD {deg}
 
-int ifs_engine_step(ifs_controller_state *s, const double *pilot, double *out, long k, long n,
-                    double u, double w, double theta, double v, double phi)
+/* Python writes y and k every sample (one struct.pack_into), then calls ifs_engine_step. */
+typedef struct {{
+    double y[6];              /* the host's u, w, theta, v, phi, h: absolute, SI */
+    long long k;              /* the sample */
+    long long n;              /* rows of pilot[] and out[] */
+    const double *pilot;      /* n x {np}: the planned pilot inputs */
+    double *out;              /* n x IFS_CONTROLLER_N_OUTPUTS: the step's outputs */
+    ifs_controller_state *state;
+}} ifs_engine;
+
+int ifs_engine_step(ifs_engine *e)
 {{
     double in[IFS_CONTROLLER_N_INPUTS];
+    long long k = e->k;
     int j;
-    if (k < 0 || k >= n) return -1;
-    for (j = 0; j < {np}; ++j) in[j] = pilot[k * {np} + j];
-    in[{np}] = u - {u0};
-    in[{np} + 1] = w - {w0};
-    in[{np} + 2] = (theta - {th0}) * DEG_PER_RAD;
-    in[{np} + 3] = v;
-    in[{np} + 4] = phi * DEG_PER_RAD;
-    ifs_controller_step(s, in, out + k * IFS_CONTROLLER_N_OUTPUTS);
+    if (k < 0 || k >= e->n) return -1;
+    for (j = 0; j < {np}; ++j) in[j] = e->pilot[k * {np} + j];
+    in[{np}] = e->y[0] - {u0};
+    in[{np} + 1] = e->y[1] - {w0};
+    in[{np} + 2] = (e->y[2] - {th0}) * DEG_PER_RAD;
+    in[{np} + 3] = e->y[3];
+    in[{np} + 4] = e->y[4] * DEG_PER_RAD;
+    ifs_controller_step(e->state, in, e->out + k * IFS_CONTROLLER_N_OUTPUTS);
     return 0;
 }}
 """
+
+
+class _Engine(ctypes.Structure):
+    """``ifs_engine`` of :data:`ADAPTER`."""
+
+    _fields_ = [("y", ctypes.c_double * 6), ("k", ctypes.c_longlong), ("n", ctypes.c_longlong),
+                ("pilot", ctypes.c_void_p), ("out", ctypes.c_void_p), ("state", ctypes.c_void_p)]
 
 
 def sources(ec: ExportedController, adapter: bool = False) -> dict[str, str]:
@@ -110,18 +129,22 @@ class CompiledController:
         n = len(pilot)
         out = np.zeros((n, self.n_out))
         state = self.new_state()
-        step = functools.partial(self.lib.ifs_engine_step, state, pilot.ctypes.data,
-                                 out.ctypes.data)
+        engine = _Engine(n=n, pilot=pilot.ctypes.data, out=out.ctypes.data,
+                         state=ctypes.addressof(state))
+        step = functools.partial(self.lib.ifs_engine_step, ctypes.addressof(engine))
+        pack = struct.Struct("6dq").pack_into
         unpack = struct.Struct("5d").unpack_from
+        mem = memoryview(engine).cast("B")
         buf = memoryview(out).cast("B")
         stride = 8 * self.n_out
 
         def law(k: int, c, y) -> tuple:
-            if step(k, n, y[0], y[1], y[2], y[3], y[4]):
+            pack(mem, 0, *y, k)
+            if step():
                 raise ExportError(f"sample {k} is beyond the {n} planned pilot rows")
             return unpack(buf, k * stride)
 
-        law.keep = (pilot, out, state)  # alive as long as the law
+        law.keep = (pilot, out, state, engine)  # alive as long as the law
         law.outputs = out
         return law
 
@@ -136,8 +159,7 @@ def _load(path: str) -> ctypes.CDLL:
     lib.ifs_controller_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     lib.ifs_controller_step.restype = None
     if hasattr(lib, "ifs_engine_step"):
-        lib.ifs_engine_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p,
-                                        ctypes.c_long, ctypes.c_long, *(ctypes.c_double,) * 5]
+        lib.ifs_engine_step.argtypes = [ctypes.c_void_p]
         lib.ifs_engine_step.restype = ctypes.c_int
     return lib
 

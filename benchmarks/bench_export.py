@@ -1,0 +1,261 @@
+"""Cost of the exported controller (issue 26): the loop with ``--engine c`` against ``--engine
+python`` against bare JSBSim stepping of the same flight, and microseconds per exported step.
+
+1. For each configuration and scenario, in one process, interleaved, best (median) of
+   ``--repeat``: the closed loop's cost (``loop_s + feedforward_s`` of ``flight.fly``, as
+   benchmarks/bench_loop.py counts it) with each engine, and ``fdm.run()`` alone for the same
+   number of frames; their ratios. Goal: exact + 2dof under ``--engine c`` ≤ 1.1× bare.
+2. Where the per-sample cost goes: the sampled law alone (the C step through ctypes, and the
+   Python laws) on a flight's logged rows, and the host's fast path (``read_matched`` +
+   ``set_commands_fast``) per call.
+3. The exported step itself, in C (a timing program compiled with the same flags, calling
+   ``ifs_controller_step`` on a flight's logged inputs over and over, ``clock_gettime`` around
+   each call): median, 99.9th percentile and worst case, for the largest configuration (exact +
+   2dof). Goal: ≤ 5 µs.
+4. Peak memory: tracemalloc over one ``fly()`` with each engine, and the process's max RSS.
+
+    python benchmarks/bench_export.py [--repeat 5] [--configs exact:2dof lmi:none]
+        [--scenarios elevator-doublet climb-descent rudder-doublet turn] [--steps 200000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import statistics
+import subprocess
+import tempfile
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+from ifs_testbed import flight
+from ifs_testbed.condition import NOMINAL
+from ifs_testbed.design import design
+from ifs_testbed.flightspec import FlightSpec
+from ifs_testbed.host import Host
+from ifs_testbed.trim import trim
+
+SCENARIOS = ("elevator-doublet", "climb-descent", "rudder-doublet", "turn")
+
+
+def bare(tp, dt: float, frames: int) -> float:
+    host = Host.at_trim(tp, dt=dt)
+    run = host.fdm.run
+    t0 = time.perf_counter()
+    for _ in range(frames):
+        run()
+    return time.perf_counter() - t0
+
+
+def loop_costs(d, tp, configs, scenarios, repeat: int) -> None:
+    print(f"1. loop cost, b747, best (median) of {repeat}, ms; ratios to bare JSBSim stepping")
+    print(f"{'config':16s} {'scenario':17s} {'bare':>14s} {'python':>14s} {'c':>14s} "
+          f"{'python/bare':>12s} {'c/bare':>12s}")
+    for (ff, fb), name in ((c, s) for c in configs for s in scenarios):
+        spec = FlightSpec("b747", name, feedforward=ff, feedback=fb)
+        times: dict[str, list[float]] = {"bare": [], "python": [], "c": []}
+        ratios: dict[str, list[float]] = {"python": [], "c": []}
+        flight.fly(spec.replace(engine="c"), d)  # compile once, outside the timing
+        for _ in range(repeat):
+            for engine in ("python", "c"):
+                r = flight.fly(spec.replace(engine=engine), d)
+                times[engine].append(r.info["loop_s"] + r.info["feedforward_s"])
+            frames = len(r.history) * r.info["n_sub"]
+            times["bare"].append(bare(tp, r.dt_jsbsim, frames))
+            for engine in ("python", "c"):
+                ratios[engine].append(times[engine][-1] / times["bare"][-1])
+
+        def cell(v: list[float]) -> str:
+            return f"{1e3 * min(v):6.1f} ({1e3 * statistics.median(v):5.1f})"
+
+        print(f"{ff + ' + ' + fb:16s} {name:17s} {cell(times['bare'])} {cell(times['python'])} "
+              f"{cell(times['c'])} "
+              f"{min(times['python']) / min(times['bare']):5.2f} "
+              f"({statistics.median(ratios['python']):4.2f}) "
+              f"{min(times['c']) / min(times['bare']):5.2f} "
+              f"({statistics.median(ratios['c']):4.2f})")
+
+
+def law_costs(d, tp, config, repeat: int):
+    """Per-sample cost of the sampled law alone, and of the host's fast path."""
+    from ifs_testbed import controllers, paths
+    from ifs_testbed.controllers.base import FlightContext
+    from ifs_testbed.export.contract import exported_controller
+    from ifs_testbed.export.engine import CompiledController
+    from ifs_testbed.host import MODEL, trim_commands
+    from ifs_testbed.saturation import actuator_limits
+    from ifs_testbed.targets import load_target
+
+    ff, fb = config
+    r = flight.fly(FlightSpec("b747", "turn", feedforward=ff, feedback=fb), d)
+    h = r.history
+    ctl = controllers.build(load_target("b747"), d, ff, fb, host_alpha0_rad=tp.alpha_rad)
+    limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
+    ec = exported_controller(ctl, tp, limits, {"feedforward": ff, "feedback": fb})
+    compiled = CompiledController(ec)
+    pilot = np.column_stack([h[f"pilot_{role}"] for role in ctl.roles])
+    y = list(zip(tp.u_mps + h["host_u"], tp.w_mps + h["host_w"],
+                 tp.theta_rad + np.radians(h["host_theta_deg"]), h["host_v"],
+                 np.radians(h["host_phi_deg"]), h["host_dh"], strict=True))
+    trim_cmd = np.array(trim_commands(tp))
+    cmds, model = ctl.chain.simulate_lifted(pilot)
+    ff_rows = (cmds + trim_cmd).tolist()
+    n = len(h)
+
+    def per_sample(make) -> float:
+        best = []
+        for _ in range(repeat):
+            law = make()
+            t0 = time.perf_counter()
+            for k in range(n):
+                law(k, ff_rows[k], y[k])
+            best.append(time.perf_counter() - t0)
+        return 1e6 * min(best) / n
+
+    context = FlightContext(trim=tp, trim_commands=trim_cmd, model=model,
+                            model_names=ctl.model_names, limits=limits)
+    py = per_sample(lambda: ctl.law(context))
+    c = per_sample(lambda: compiled.law(pilot))
+    host = Host.at_trim(tp)
+    cmd = list(trim_commands(tp))
+    t0 = time.perf_counter()
+    for _ in range(20000):
+        host.read_matched()
+    read = (time.perf_counter() - t0) / 20000 * 1e6
+    t0 = time.perf_counter()
+    for _ in range(20000):
+        host.set_commands_fast(cmd)
+    send = (time.perf_counter() - t0) / 20000 * 1e6
+    print(f"2. per sample ({ff} + {fb}, turn, {n} rows, best of {repeat}): the law alone "
+          f"python {py:.2f} µs, c (ctypes call + unpack) {c:.2f} µs; the host's read_matched "
+          f"{read:.2f} µs, set_commands_fast {send:.2f} µs")
+    return ec, compiled, h
+
+
+TIMER_C = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "ifs_controller.h"
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int main(int argc, char **argv)
+{
+    long rows, steps, k;
+    double *in, *ns, out[IFS_CONTROLLER_N_OUTPUTS], sink = 0.0, t0, t1;
+    ifs_controller_state s;
+    FILE *f;
+    if (argc != 4) return 2;
+    rows = atol(argv[1]);
+    steps = atol(argv[2]);
+    in = malloc(sizeof(double) * rows * IFS_CONTROLLER_N_INPUTS);
+    ns = malloc(sizeof(double) * steps);
+    f = fopen(argv[3], "rb");
+    if (!in || !ns || !f) return 1;
+    if (fread(in, sizeof(double), rows * IFS_CONTROLLER_N_INPUTS, f) == 0) return 1;
+    fclose(f);
+    ifs_controller_init(&s);
+    for (k = 0; k < steps; ++k) {
+        if (k % rows == 0) ifs_controller_reset(&s);
+        t0 = now();
+        ifs_controller_step(&s, in + (k % rows) * IFS_CONTROLLER_N_INPUTS, out);
+        t1 = now();
+        ns[k] = t1 - t0;
+        sink += out[0];
+    }
+    t0 = now();
+    for (k = 0; k < steps; ++k) {
+        if (k % rows == 0) ifs_controller_reset(&s);
+        ifs_controller_step(&s, in + (k % rows) * IFS_CONTROLLER_N_INPUTS, out);
+        sink += out[0];
+    }
+    t1 = now();
+    qsort(ns, steps, sizeof(double), cmp);
+    printf("%.1f %.1f %.1f %.1f %.1f %g\n", ns[steps / 2], ns[(long)(steps * 0.999)],
+           ns[steps - 1], (t1 - t0) / steps, ns[0], sink);
+    return 0;
+}
+"""
+
+
+def step_costs(ec, h, steps: int) -> None:
+    """The exported step timed in C, on the logged inputs of a flight."""
+    from ifs_testbed.export.compiler import OPTIMIZE, STRICT, require_compiler
+    from ifs_testbed.export.engine import sources
+    from ifs_testbed.export.replay import history_inputs
+
+    cc = require_compiler("the step benchmark")
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for name, text in sources(ec).items():
+            (folder / name).write_text(text)
+        (folder / "timer.c").write_text(TIMER_C)
+        inputs = np.ascontiguousarray(history_inputs(h, ec))
+        inputs.tofile(folder / "inputs.bin")
+        exe = folder / "timer"
+        flags = [f for f in STRICT if f != "-pedantic"] + [f for f in OPTIMIZE if f != "-fPIC"]
+        subprocess.run([cc, *flags, "-o", str(exe), str(folder / "timer.c"),
+                        str(folder / "ifs_controller.c"), "-lm"], check=True)
+        out = subprocess.run([str(exe), str(len(inputs)), str(steps), str(folder / "inputs.bin")],
+                             check=True, capture_output=True, text=True).stdout.split()
+    med, p999, worst, mean, best = (float(x) / 1e3 for x in out[:5])
+    m = ec.meta
+    print(f"3. exported step in C ({m.get('feedforward', '?')} + {m.get('feedback', '?')}, "
+          f"{ec.n_chain} chain states, {len(ec.inputs)} in, {len(ec.outputs)} out; {steps} steps "
+          f"over the turn's logged inputs, each timed): median {med:.2f} µs, 99.9 % {p999:.2f} "
+          f"µs, worst {worst:.2f} µs, best {best:.2f} µs; untimed loop mean {mean:.2f} µs "
+          "(goal ≤ 5 µs)")
+
+
+def memory(d, config) -> None:
+    ff, fb = config
+    for engine in ("python", "c"):
+        spec = FlightSpec("b747", "climb-descent", feedforward=ff, feedback=fb, engine=engine)
+        flight.fly(spec, d)
+        tracemalloc.start()
+        flight.fly(spec, d)
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        print(f"4. peak Python allocations during one fly() of climb-descent, {ff} + {fb}, "
+              f"--engine {engine} (tracemalloc): {peak / 2**20:.1f} MB")
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"   peak memory of this process (max RSS): {peak_mb:.0f} MB")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--configs", nargs="+", default=["exact:2dof", "lmi:none"],
+                    help="feedforward:feedback pairs (default exact:2dof lmi:none)")
+    ap.add_argument("--scenarios", nargs="+", default=list(SCENARIOS))
+    ap.add_argument("--steps", type=int, default=200000, help="exported steps to time in C")
+    ap.add_argument("--design", default=None, help="design JSON (default: design now)")
+    args = ap.parse_args()
+    configs = [tuple(c.split(":")) for c in args.configs]
+    d = flight._as_design(args.design, 0.02) if args.design else design(NOMINAL)
+    tp = trim(NOMINAL)
+    with flight.single_threaded_blas():
+        loop_costs(d, tp, configs, args.scenarios, args.repeat)
+        ec, _, h = law_costs(d, tp, configs[0], args.repeat)
+        step_costs(ec, h, args.steps)
+        memory(d, configs[0])
+
+
+if __name__ == "__main__":
+    main()
