@@ -40,6 +40,40 @@ def _vector(name: str, v) -> str:
     return f"static const double {name}[{len(v)}] = {{{', '.join(num(x) for x in v)}}};\n"
 
 
+def products(target: str, M: np.ndarray, z: str, indent: str = "    ") -> str:
+    """``target[i] = M[i, 0] z[0] + M[i, 1] z[1] + ...;`` for every row, written out with the
+    zero entries left out and summed left to right, as the loop ``acc += M[i][j] * z[j]`` over
+    j from ``acc = 0`` would (a zero term changes no sum; only the sign of an exact zero could
+    differ). A negative entry is written as a subtraction, which is exact the same."""
+    lines = []
+    for i, row in enumerate(np.asarray(M, dtype=float)):
+        terms = []
+        for j, m in enumerate(row):
+            if m == 0.0:
+                continue
+            mag = num(abs(m))
+            if not terms:
+                terms.append(f"{num(m)} * {z}[{j}]")
+            else:
+                terms.append(f"{'-' if m < 0 else '+'} {mag} * {z}[{j}]")
+        expr = "\n".join(_wrap(terms, indent + "    ")) if terms else "0.0"
+        lines.append(f"{indent}{target}[{i}] = {expr};")
+    return "\n".join(lines)
+
+
+def _wrap(terms: list[str], indent: str, width: int = 96) -> list[str]:
+    """Terms joined by spaces, broken into lines of at most ``width`` characters."""
+    out, line = [], ""
+    for t in terms:
+        if line and len(line) + len(t) + 1 > width - len(indent):
+            out.append(line)
+            line = indent + t
+        else:
+            line = f"{line} {t}" if line else t
+    out.append(line)
+    return out
+
+
 def _macro(column: str) -> str:
     return column.upper().replace("-", "_")
 
@@ -101,13 +135,12 @@ def source(ec: ExportedController) -> str:
              f'#include "{NAME}.h"', "",
              f"#define NX {n}", f"#define NP {ec.n_pilot}", f"#define NY {nc - n}",
              f"#define DEG_PER_RAD {num(DEG_PER_RAD)}", "",
-             "/* [x+; y] = CHAIN [x; pilot]: y = 5 command deviations, then the model outputs */",
-             _table("CHAIN", ec.chain), _vector("TRIM_CMD", ec.trim_commands)]
+             _vector("TRIM_CMD", ec.trim_commands)]
     if mf is not None:
-        parts += [f"#define NK {mf.n}", _table("K_M", mf.M), _table("K_HP", mf.Hp),
+        parts += [f"#define NK {mf.n}", _table("K_HP", mf.Hp),
                   _vector("K_G", mf.g), _vector("K_TR", mf.tr), _vector("K_PMIN", mf.pmin),
                   _vector("K_PMAX", mf.pmax), _vector("K_RATE_DT", mf.rate_dt),
-                  _vector("K_POS0", mf.pos0), _PY_MINMAX, _antiwindup()]
+                  _vector("K_POS0", mf.pos0), _PY_MINMAX, _antiwindup(mf)]
     parts += [_init(mf), _step(ec)]
     return "\n".join(parts)
 
@@ -136,9 +169,12 @@ void {NAME}_reset(ifs_controller_state *s) {{ {NAME}_init(s); }}
 """
 
 
-def _antiwindup() -> str:
+def _antiwindup(mf: ModelFollowing) -> str:
     """K's step (``ModelFollowingFeedback.step``): the increment v added to the command c."""
-    return """\
+    return _ANTIWINDUP.replace("@PRODUCT@", products("w", mf.M, "z"))
+
+
+_ANTIWINDUP = """\
 /* K on the error e, with anti-windup against the actuators' position and rate limits, given
  * the command c without K; writes K's increments v and advances K's state. */
 static void model_following(ifs_controller_state *s, const double e[5], const double c[5],
@@ -148,11 +184,8 @@ static void model_following(ifs_controller_state *s, const double e[5], const do
     int i, j, any = 0;
     for (i = 0; i < NK + 5; ++i) z[i] = s->k[i];
     for (j = 0; j < 5; ++j) { z[NK + 5 + j] = e[j]; z[NK + 10 + j] = c[j]; }
-    for (i = 0; i < NK + 10; ++i) {
-        double acc = 0.0;
-        for (j = 0; j < NK + 15; ++j) acc += K_M[i][j] * z[j];
-        w[i] = acc;
-    }
+    /* [x+; pos+; v] = M [x; pos; e; c] */
+@PRODUCT@
     for (j = 0; j < 5; ++j) {
         double cj = c[j], vj = w[NK + 5 + j], pj = s->k[NK + j], trj = K_TR[j];
         double t = (cj + vj) * K_G[j];
@@ -214,6 +247,9 @@ def _step(ec: ExportedController) -> str:
     extra = "    double e[5], v[5];\n" if mf is not None else ""
     model = "\n".join(f"    out[{5 + j}] = y[{r - ec.n_chain}];"
                       for j, r in enumerate(ec.model_rows))
+    n = ec.n_chain
+    states = products("s->chain", ec.chain[:n], "z")
+    outputs = products("y", ec.chain[n:], "z")
     return f"""\
 void {NAME}_step(ifs_controller_state *s, const double in[], double out[])
 {{
@@ -221,16 +257,9 @@ void {NAME}_step(ifs_controller_state *s, const double in[], double out[])
 {extra}    int i, j;
     for (i = 0; i < NX; ++i) z[i] = s->chain[i];
     for (j = 0; j < NP; ++j) z[NX + j] = in[j];
-    for (i = 0; i < NX; ++i) {{
-        double acc = 0.0;
-        for (j = 0; j < NX + NP; ++j) acc += CHAIN[i][j] * z[j];
-        s->chain[i] = acc;
-    }}
-    for (i = 0; i < NY; ++i) {{
-        double acc = 0.0;
-        for (j = 0; j < NX + NP; ++j) acc += CHAIN[NX + i][j] * z[j];
-        y[i] = acc;
-    }}
+    /* [x+; y] = [[A, B], [C, D]] [x; pilot]: y = 5 command deviations, then the model */
+{states}
+{outputs}
     for (j = 0; j < 5; ++j) c[j] = y[j] + TRIM_CMD[j];
 {laws}    for (j = 0; j < 5; ++j) out[j] = c[j];
 {model}

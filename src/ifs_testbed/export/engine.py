@@ -150,8 +150,10 @@ class CompiledController:
 
 
 @functools.lru_cache(maxsize=32)
-def _load(path: str) -> ctypes.CDLL:
-    lib = ctypes.CDLL(path)
+def _load(path: str) -> ctypes.PyDLL:
+    """The library, its functions typed; ``PyDLL``: called with the GIL held (a step of ~1 µs
+    gains nothing from releasing it, and releasing it costs ~0.3 µs a call)."""
+    lib = ctypes.PyDLL(path)
     lib.ifs_controller_state_size.restype = ctypes.c_size_t
     lib.ifs_controller_state_size.argtypes = []
     lib.ifs_controller_init.argtypes = [ctypes.c_void_p]
