@@ -10,8 +10,8 @@ python`` against bare JSBSim stepping of the same flight, and microseconds per e
    ``set_commands_fast``) per call.
 3. The exported step itself, in C (a timing program compiled with the same flags, calling
    ``ifs_controller_step`` on a flight's logged inputs over and over, ``clock_gettime`` around
-   each call): median, 99.9th percentile and worst case, for the largest configuration (exact +
-   2dof). Goal: ≤ 5 µs.
+   each call): median, 99.9th percentile and worst case, for each configuration (the goal is
+   for exact + 2dof, the issue's largest; lmi + 2dof has more products). Goal: ≤ 5 µs.
 4. Peak memory: tracemalloc over one ``fly()`` with each engine, and the process's max RSS.
 
     python benchmarks/bench_export.py [--repeat 5] [--configs exact:2dof lmi:none]
@@ -79,23 +79,31 @@ def loop_costs(d, tp, configs, scenarios, repeat: int) -> None:
               f"({statistics.median(ratios['c']):4.2f})")
 
 
-def law_costs(d, tp, config, repeat: int):
-    """Per-sample cost of the sampled law alone, and of the host's fast path."""
+def exported(d, tp, config):
+    """(exported controller, its compiled step, the Python controller, the actuator limits, a
+    Python flight of the turn) for one configuration."""
     from ifs_testbed import controllers, paths
-    from ifs_testbed.controllers.base import FlightContext
     from ifs_testbed.export.contract import exported_controller
     from ifs_testbed.export.engine import CompiledController
-    from ifs_testbed.host import MODEL, trim_commands
+    from ifs_testbed.host import MODEL
     from ifs_testbed.saturation import actuator_limits
     from ifs_testbed.targets import load_target
 
     ff, fb = config
-    r = flight.fly(FlightSpec("b747", "turn", feedforward=ff, feedback=fb), d)
-    h = r.history
+    h = flight.fly(FlightSpec("b747", "turn", feedforward=ff, feedback=fb), d).history
     ctl = controllers.build(load_target("b747"), d, ff, fb, host_alpha0_rad=tp.alpha_rad)
     limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
     ec = exported_controller(ctl, tp, limits, {"feedforward": ff, "feedback": fb})
-    compiled = CompiledController(ec)
+    return ec, CompiledController(ec), ctl, limits, h
+
+
+def law_costs(d, tp, config, repeat: int) -> None:
+    """Per-sample cost of the sampled law alone, and of the host's fast path."""
+    from ifs_testbed.controllers.base import FlightContext
+    from ifs_testbed.host import trim_commands
+
+    ff, fb = config
+    _, compiled, ctl, limits, h = exported(d, tp, config)
     pilot = np.column_stack([h[f"pilot_{role}"] for role in ctl.roles])
     y = list(zip(tp.u_mps + h["host_u"], tp.w_mps + h["host_w"],
                  tp.theta_rad + np.radians(h["host_theta_deg"]), h["host_v"],
@@ -132,7 +140,6 @@ def law_costs(d, tp, config, repeat: int):
     print(f"2. per sample ({ff} + {fb}, turn, {n} rows, best of {repeat}): the law alone "
           f"python {py:.2f} µs, c (ctypes call + unpack) {c:.2f} µs; the host's read_matched "
           f"{read:.2f} µs, set_commands_fast {send:.2f} µs")
-    return ec, compiled, h
 
 
 TIMER_C = r"""
@@ -216,8 +223,11 @@ def step_costs(ec, h, steps: int) -> None:
                              check=True, capture_output=True, text=True).stdout.split()
     med, p999, worst, mean, best = (float(x) / 1e3 for x in out[:5])
     m = ec.meta
+    mf = ec.model_following
+    nonzero = int(np.count_nonzero(ec.chain)) + (int(np.count_nonzero(mf.M)) if mf else 0)
     print(f"3. exported step in C ({m.get('feedforward', '?')} + {m.get('feedback', '?')}, "
-          f"{ec.n_chain} chain states, {len(ec.inputs)} in, {len(ec.outputs)} out; {steps} steps "
+          f"{ec.n_chain} chain states, {mf.n if mf else 0} K states, {nonzero} products, "
+          f"{len(ec.inputs)} in, {len(ec.outputs)} out; {steps} steps "
           f"over the turn's logged inputs, each timed): median {med:.2f} µs, 99.9 % {p999:.2f} "
           f"µs, worst {worst:.2f} µs, best {best:.2f} µs; untimed loop mean {mean:.2f} µs "
           "(goal ≤ 5 µs)")
@@ -252,8 +262,10 @@ def main() -> None:
     tp = trim(NOMINAL)
     with flight.single_threaded_blas():
         loop_costs(d, tp, configs, args.scenarios, args.repeat)
-        ec, _, h = law_costs(d, tp, configs[0], args.repeat)
-        step_costs(ec, h, args.steps)
+        law_costs(d, tp, configs[0], args.repeat)
+        for config in configs:
+            ec, *_, h = exported(d, tp, config)
+            step_costs(ec, h, args.steps)
         memory(d, configs[0])
 
 
