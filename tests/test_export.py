@@ -263,11 +263,12 @@ def test_engine_c_without_a_compiler_is_one_line_exit_2(monkeypatch, capsys, tmp
                   "--design", str(session_design_file), "--no-plots", "--out",
                   str(tmp_path / "f")],
                  ["export", "--target", "b747", "--design", str(session_design_file), "--out",
-                  str(tmp_path / "e")]):
+                  str(tmp_path / "e")],
+                 ["campaign", "--engine", "c", "--out", str(tmp_path / "c")]):
         assert cli.main(argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "needs a C compiler" in err, err
-    assert not (tmp_path / "f").exists() and not (tmp_path / "e").exists()
+    assert not any((tmp_path / d).exists() for d in "fec")  # refused before anything is made
 
 
 def test_a_law_the_export_does_not_know_is_refused_in_one_line(session_design, session_trim):

@@ -41,9 +41,10 @@ def require_compiler(why: str = "--engine c") -> str:
     """The compiler, or a one-line :class:`CompilerMissingError` naming what needed it."""
     cc = find_compiler()
     if cc is None:
+        other = " or use --engine python" if "--engine" in why else ""
         raise CompilerMissingError(
             f"{why} needs a C compiler and none was found ($CC, cc, gcc or clang on PATH); "
-            "install one (e.g. apt-get install gcc) or fly --engine python")
+            f"install one (e.g. apt-get install gcc){other}")
     return cc
 
 
