@@ -6,8 +6,9 @@ python`` against bare JSBSim stepping of the same flight, and microseconds per e
    benchmarks/bench_loop.py counts it) with each engine, and ``fdm.run()`` alone for the same
    number of frames; their ratios. Goal: exact + 2dof under ``--engine c`` ≤ 1.1× bare.
 2. Where the per-sample cost goes: the sampled law alone (the C step through ctypes, and the
-   Python laws) on a flight's logged rows, and the host's fast path (``read_matched`` +
-   ``set_commands_fast``) per call.
+   Python laws) on a flight's logged rows, hot in cache; then one loop sample as the loop does
+   it (``read_matched``, the law, ``set_commands_fast``, the sample's JSBSim frames) with no
+   law, the Python law and the C law, against the frames alone, interleaved.
 3. The exported step itself, in C (a timing program compiled with the same flags, calling
    ``ifs_controller_step`` on a flight's logged inputs over and over, ``clock_gettime`` around
    each call): median, 99.9th percentile and worst case, for each configuration (the goal is
@@ -127,19 +128,51 @@ def law_costs(d, tp, config, repeat: int) -> None:
                             model_names=ctl.model_names, limits=limits)
     py = per_sample(lambda: ctl.law(context))
     c = per_sample(lambda: compiled.law(pilot))
-    host = Host.at_trim(tp)
-    cmd = list(trim_commands(tp))
-    t0 = time.perf_counter()
-    for _ in range(20000):
-        host.read_matched()
-    read = (time.perf_counter() - t0) / 20000 * 1e6
-    t0 = time.perf_counter()
-    for _ in range(20000):
-        host.set_commands_fast(cmd)
-    send = (time.perf_counter() - t0) / 20000 * 1e6
-    print(f"2. per sample ({ff} + {fb}, turn, {n} rows, best of {repeat}): the law alone "
-          f"python {py:.2f} µs, c (ctypes call + unpack) {c:.2f} µs; the host's read_matched "
-          f"{read:.2f} µs, set_commands_fast {send:.2f} µs")
+    print(f"2. per sample ({ff} + {fb}, turn, {n} rows, best of {repeat}): the law alone, hot "
+          f"in cache: python {py:.2f} µs, c (ctypes call + adapter + step + unpack) {c:.2f} µs")
+    fast_path(tp, lambda: ctl.law(context), lambda: compiled.law(pilot), ff_rows, y)
+
+
+def fast_path(tp, python_law, c_law, ff_rows, y, repeats: int = 15) -> None:
+    """One loop sample as loop._run_loop does it (read, law, send, the sample's JSBSim frames)
+    with no law, the Python law and the C law, against the frames alone; interleaved, best of
+    ``repeats``."""
+    from ifs_testbed.flightspec import DT_JSBSIM, FRAMES_PER_SAMPLE
+    from ifs_testbed.host import trim_commands
+
+    host = Host.at_trim(tp, dt=DT_JSBSIM)
+    run, read, send = host.fdm.run, host.read_matched, host.set_commands_fast
+    frames = range(FRAMES_PER_SAMPLE)
+    cmd = tuple(trim_commands(tp))
+    n = len(ff_rows)
+
+    def bare_frames(make) -> float:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            for _ in frames:
+                run()
+        return time.perf_counter() - t0
+
+    def sample(make) -> float:
+        law = make() if make else None
+        t0 = time.perf_counter()
+        for k in range(n):
+            yk = read()
+            c = law(k, ff_rows[k], y[k]) if law else cmd
+            send(c)
+            for _ in frames:
+                run()
+        del yk
+        return time.perf_counter() - t0
+
+    cases = {"frames alone": (bare_frames, None), "read + send, no law": (sample, None),
+             "read + Python law + send": (sample, python_law),
+             "read + C law + send": (sample, c_law)}
+    best = {name: min(f(m) for _ in range(repeats)) for name, (f, m) in cases.items()}
+    base = best["frames alone"]
+    print(f"   one loop sample ({FRAMES_PER_SAMPLE} JSBSim frames, best of {repeats}, the law "
+          "fed the turn's logged rows, its commands sent): " + "; ".join(
+              f"{name} {1e6 * t / n:.1f} µs ({t / base:.2f}x)" for name, t in best.items()))
 
 
 TIMER_C = r"""
