@@ -15,7 +15,10 @@ python`` against bare JSBSim stepping of the same flight, and microseconds per e
    for exact + 2dof, the issue's largest; lmi + 2dof has more products). Goal: ≤ 5 µs.
 4. Peak memory: tracemalloc over one ``fly()`` with each engine, and the process's max RSS.
 
-    python benchmarks/bench_export.py [--repeat 5] [--configs exact:2dof lmi:none]
+0. With ``--bits``: the bit comparison of docs/export.md over both targets × the scenarios × the
+   four configurations.
+
+    python benchmarks/bench_export.py [--bits] [--repeat 5] [--configs exact:2dof lmi:none]
         [--scenarios elevator-doublet climb-descent rudder-doublet turn] [--steps 200000]
 """
 
@@ -281,6 +284,46 @@ def memory(d, config) -> None:
     print(f"   peak memory of this process (max RSS): {peak_mb:.0f} MB")
 
 
+def bit_comparison(d, tp, targets, scenarios) -> None:
+    """0. Every campaign flight of every configuration: the C fed the logged inputs against the
+    logged commands, the Python controller against itself (lifted vs stepped chain), and the
+    whole flight with --engine c against --engine python (docs/export.md, "Bit comparison")."""
+    from ifs_testbed import controllers, paths
+    from ifs_testbed.export.contract import exported_controller
+    from ifs_testbed.export.engine import CompiledController
+    from ifs_testbed.export.replay import deviations, history_inputs, python_commands
+    from ifs_testbed.host import MODEL
+    from ifs_testbed.saturation import actuator_limits
+    from ifs_testbed.targets import load_target
+
+    limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
+    print("0. bit comparison, max |difference| / the column's peak")
+    print(f"{'target':8s} {'config':14s} {'scenario':17s} {'C vs logged':>12s} "
+          f"{'Python self':>12s} {'model':>9s} {'flight c/py':>12s} {'beyond 1e-9':>12s}")
+    for name in targets:
+        target = load_target(name)
+        for ff, fb in ((a, b) for a in controllers.FEEDFORWARDS for b in controllers.FEEDBACKS):
+            ctl = controllers.build(target, d, ff, fb, host_alpha0_rad=tp.alpha_rad)
+            ec = exported_controller(ctl, tp, limits)
+            compiled, cols = CompiledController(ec), [s.column for s in ec.outputs]
+            for scenario in scenarios:
+                spec = FlightSpec(name, scenario, feedforward=ff, feedback=fb)
+                py = flight.fly(spec, d).history
+                inputs = history_inputs(py, ec)
+                dev = deviations(py, compiled.run(inputs), cols)
+                spread = deviations(py, python_commands(ctl, tp, limits, inputs, ec)[0], cols[:5])
+                c = flight.fly(spec.replace(engine="c"), d).history
+                moved, beyond = 0.0, 0.0
+                for col in py.columns:
+                    ref = py[col].to_numpy()
+                    peak, diff = np.nanmax(np.abs(ref)), np.nanmax(np.abs(c[col].to_numpy() - ref))
+                    moved = max(moved, diff / peak) if peak > 1e-3 else moved
+                    beyond = max(beyond, diff - 1e-9 * peak)
+                print(f"{name:8s} {ff + ' + ' + fb:14s} {scenario:17s} "
+                      f"{max(dev[x] for x in cols[:5]):12.1e} {max(spread.values()):12.1e} "
+                      f"{max(dev[x] for x in cols[5:]):9.1e} {moved:12.1e} {beyond:12.1e}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -289,11 +332,15 @@ def main() -> None:
     ap.add_argument("--scenarios", nargs="+", default=list(SCENARIOS))
     ap.add_argument("--steps", type=int, default=200000, help="exported steps to time in C")
     ap.add_argument("--design", default=None, help="design JSON (default: design now)")
+    ap.add_argument("--bits", action="store_true",
+                    help="also the bit comparison over both targets' campaign flights (part 0)")
     args = ap.parse_args()
     configs = [tuple(c.split(":")) for c in args.configs]
     d = flight._as_design(args.design, 0.02) if args.design else design(NOMINAL)
     tp = trim(NOMINAL)
     with flight.single_threaded_blas():
+        if args.bits:
+            bit_comparison(d, tp, ("b747", "jetstar"), args.scenarios)
         loop_costs(d, tp, configs, args.scenarios, args.repeat)
         law_costs(d, tp, configs[0], args.repeat)
         for config in configs:
