@@ -34,6 +34,7 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
+from bench_loop import bare  # fdm.run() alone for the same frames
 
 from ifs_testbed import flight
 from ifs_testbed.condition import NOMINAL
@@ -43,15 +44,6 @@ from ifs_testbed.host import Host
 from ifs_testbed.trim import trim
 
 SCENARIOS = ("elevator-doublet", "climb-descent", "rudder-doublet", "turn")
-
-
-def bare(tp, dt: float, frames: int) -> float:
-    host = Host.at_trim(tp, dt=dt)
-    run = host.fdm.run
-    t0 = time.perf_counter()
-    for _ in range(frames):
-        run()
-    return time.perf_counter() - t0
 
 
 def loop_costs(d, tp, configs, scenarios, repeat: int) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from ..condition import NOMINAL, FlightCondition
 from ..controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD, FEEDBACKS, FEEDFORWARDS, Entry
@@ -60,3 +61,17 @@ def add_engine_arg(p: argparse.ArgumentParser) -> None:
     listing = "; ".join(f"{k}: {v}" for k, v in ENGINES.items())
     p.add_argument("--engine", choices=list(ENGINES), default=DEFAULT_ENGINE,
                    help=f"{listing} (default {DEFAULT_ENGINE})")
+
+
+def check_out(out: Path, marker: str, verb: str, what: str) -> None:
+    """Refuse an ``--out`` that would destroy something other than an earlier ``verb``'s folder
+    (one that holds ``marker``); ``what`` names what goes in it."""
+    from ..errors import IfsError
+
+    if out.is_file():
+        raise IfsError(f"--out {out} is a file; give a folder for {what}")
+    if out.resolve() == Path.cwd().resolve():
+        raise IfsError(f"--out is the current folder; give a new folder for {what}")
+    if out.is_dir() and any(out.iterdir()) and not (out / marker).is_file():
+        raise IfsError(f"--out {out} holds other files (it is not the folder of an earlier "
+                       f"'{verb}'); give a new or empty folder")

@@ -11,7 +11,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import IfsError
-from .common import add_condition_args, add_configuration_args, condition_from_args
+from .common import add_condition_args, add_configuration_args, check_out, condition_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,23 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
-def _check_out(out: Path) -> None:
-    """Refuse an ``--out`` that would destroy something other than an earlier export."""
-    if out.is_file():
-        raise IfsError(f"--out {out} is a file; give a folder for the exported controller")
-    if out.resolve() == Path.cwd().resolve():
-        raise IfsError("--out is the current folder; give a new folder for the export")
-    if out.is_dir() and any(out.iterdir()) and not (out / "manifest.json").is_file():
-        raise IfsError(f"--out {out} holds other files (it is not the folder of an earlier "
-                       "'export'); give a new or empty folder")
-
-
 def _run(args: argparse.Namespace) -> int:
     from ..atomic import atomic_dir
     from ..export.configuration import for_configuration
     from ..export.write import write_export
 
-    _check_out(args.out)
+    check_out(args.out, "manifest.json", "export", "the exported controller")
     if not args.design.is_file():
         raise IfsError(f"--design {args.design}: no such file")
     if not (args.rate_hz > 0):

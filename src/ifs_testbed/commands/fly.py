@@ -12,9 +12,14 @@ from pathlib import Path
 
 from ..atomic import atomic_dir
 from ..condition import NOMINAL
-from ..errors import IfsError
 from ..names import TURBULENCE_LEVELS
-from .common import add_condition_args, add_configuration_args, add_engine_arg, condition_from_args
+from .common import (
+    add_condition_args,
+    add_configuration_args,
+    add_engine_arg,
+    check_out,
+    condition_from_args,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,24 +44,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
-def _check_out(out: Path) -> None:
-    """Refuse an ``--out`` that would destroy something other than an earlier flight's folder."""
-    if out.is_file():
-        raise IfsError(f"--out {out} is a file; give a folder for the run's outputs")
-    if out.resolve() == Path.cwd().resolve():
-        raise IfsError("--out is the current folder; give a new folder for the run's outputs")
-    if out.is_dir() and any(out.iterdir()) and not (out / "metrics.json").is_file():
-        raise IfsError(f"--out {out} holds other files (it is not the folder of an earlier "
-                       "'fly'); give a new or empty folder")
-
-
 def _run(args: argparse.Namespace) -> int:
     from ..flight import run_flight
     from ..flightspec import FlightSpec
     from ..metrics import summary_line
     from ..scenarios import check_shortened
 
-    _check_out(args.out)
+    check_out(args.out, "metrics.json", "fly", "the run's outputs")
     spec = FlightSpec(args.target, args.scenario, condition_from_args(args), args.feedforward,
                       args.feedback, turbulence=args.turbulence, seed=args.seed,
                       duration_s=args.duration, pilot_filter=args.pilot_filter,

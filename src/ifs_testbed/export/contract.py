@@ -25,7 +25,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -119,7 +119,11 @@ class ExportedController:
                              self.model_rows, self.trim_commands, self.trim_host]).encode())
         h.update(np.ascontiguousarray(self.chain).tobytes())
         for law in self.laws:
-            h.update(repr(law).encode())
+            h.update(type(law).__name__.encode())
+            for f in fields(law):
+                value = getattr(law, f.name)
+                h.update(np.ascontiguousarray(value).tobytes() if isinstance(value, np.ndarray)
+                         else repr(value).encode())
         return h.hexdigest()
 
 
@@ -147,7 +151,7 @@ def exported_controller(flight_ctl, tp, limits, meta: dict[str, Any] | None = No
     trim_host = (float(tp.u_mps), float(tp.w_mps), float(tp.theta_rad))
     return ExportedController(
         dt=float(chain.dt), inputs=_inputs(chain.roles, trim_host), n_chain=s.nstates,
-        outputs=_outputs(trim_cmd, tp), chain=M,
+        outputs=_outputs(trim_cmd), chain=M,
         model_rows=tuple(s.nstates + len(COMMANDS) + chain.model_names.index(n)
                          for n in MODEL_OUTPUTS),
         trim_commands=tuple(float(c) for c in trim_cmd), trim_host=trim_host, laws=laws,
@@ -171,7 +175,7 @@ def _inputs(roles, trim_host) -> tuple[Signal, ...]:
     return pilot + host
 
 
-def _outputs(trim_cmd, tp) -> tuple[Signal, ...]:
+def _outputs(trim_cmd) -> tuple[Signal, ...]:
     from ..saturation import ACTUATORS
 
     cmds = tuple(Signal(f"cmd_{a}", UNITS[a], float(trim_cmd[j]),
