@@ -17,11 +17,12 @@ import pytest
 
 from ifs_testbed import cli, controllers
 from ifs_testbed.export.compiler import STRICT, find_compiler
+from ifs_testbed.names import CAMPAIGN_SCENARIOS
 
 CC = find_compiler()
 needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler ($CC, cc, gcc, clang) here")
 CONFIGS = [(ff, fb) for ff in controllers.FEEDFORWARDS for fb in controllers.FEEDBACKS]
-SCENARIOS = ("elevator-doublet", "rudder-doublet")
+SCENARIOS = CAMPAIGN_SCENARIOS  # the campaign's four, both axes, [track] and [size]
 EXACT = 1e-12
 """The bit comparison's bound, relative to each column's peak (issue 26)."""
 WHOLE_FLIGHT = 1e-9
