@@ -122,9 +122,10 @@ def _describe(ec: ExportedController) -> str:
     m = ec.meta
     if not m:
         return "configuration: (not recorded)"
-    return (f"target {m.get('target')}, feedforward {m.get('feedforward')}, feedback "
+    text = (f"target {m.get('target')}, feedforward {m.get('feedforward')}, feedback "
             f"{m.get('feedback')}, pilot filter {m.get('pilot_filter')}; design sha256 "
             f"{str(m.get('design_sha256', ''))[:16]}")
+    return text.replace("*/", "* /").replace("\n", " ")  # a name cannot end the comment
 
 
 def source(ec: ExportedController) -> str:

@@ -89,5 +89,6 @@ def cache_dir() -> Path:
     """Where compiled controllers are kept: ``$IFS_TESTBED_CACHE/export`` or a folder of the
     system's temporary directory, per user."""
     root = os.environ.get("IFS_TESTBED_CACHE")
-    base = Path(root) if root else Path(tempfile.gettempdir()) / f"ifs-testbed-{os.getuid()}"
+    user = os.getuid() if hasattr(os, "getuid") else os.environ.get("USERNAME", "user")
+    base = Path(root) if root else Path(tempfile.gettempdir()) / f"ifs-testbed-{user}"
     return base / "export"
