@@ -301,3 +301,24 @@ def test_the_engine_is_a_flight_setting_recorded_only_when_not_python():
     assert RunSpec.from_dict(spec.to_dict()) == spec
     with pytest.raises(IfsError, match="unknown engine"):
         FlightSpec("b747", "turn", engine="fortran")
+
+
+@pytest.mark.parametrize("case, expect", [
+    ("no-design", "no such file"), ("out-is-file", "is a file"),
+    ("out-holds-files", "not the folder of an earlier 'export'"),
+])
+def test_bad_export_arguments_are_one_line_exit_2(case, expect, tmp_path, capsys,
+                                                  session_design_file):
+    design, out = str(session_design_file), tmp_path / "ctl"
+    if case == "no-design":
+        design = str(tmp_path / "missing.json")
+    elif case == "out-is-file":
+        out.write_text("x")
+    else:
+        out.mkdir()
+        (out / "notes.txt").write_text("mine")
+    argv = ["export", "--target", "b747", "--design", design, "--out", str(out)]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expect in err, err
+    assert case != "out-holds-files" or (out / "notes.txt").read_text() == "mine"

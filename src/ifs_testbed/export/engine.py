@@ -84,7 +84,7 @@ def sources(ec: ExportedController, adapter: bool = False) -> dict[str, str]:
 
 class CompiledController:
     """The exported step of one :class:`ExportedController` in a shared library: a fresh state
-    per :meth:`new_state`, :meth:`step` for one sample, :meth:`run` for many rows."""
+    per :meth:`new_state`, :meth:`run` for rows of inputs, :meth:`law` for the 50 Hz loop."""
 
     def __init__(self, ec: ExportedController, library: Path | None = None) -> None:
         self.ec = ec
