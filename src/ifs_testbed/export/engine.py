@@ -8,12 +8,13 @@ inputs and those measurements, as ``ifs_controller_step`` would on a flight comp
 chain's planned rows still feed the time history's model columns; the commands are the C's.
 
 Per sample, Python's part is one ``struct.pack_into`` of the measurements and the sample index
-into a small adapter's struct and one ctypes call without arguments beyond its address
-(``ifs_engine_step``, compiled with the controller, not part of the export; a ctypes argument
-costs ~0.25 µs, so the measurements do not go as arguments). The adapter writes row k's pilot
-inputs and the measured deviations from trim (the ``host_*`` columns' units) into the step's
-``in[]``, calls ``ifs_controller_step`` and leaves ``out[]`` in row k of an array; the law
-returns that row's five commands as a tuple (``struct.unpack_from``).
+into a small adapter's struct and one ctypes call with that struct's address alone, made once as
+a ``byref`` (``ifs_engine_step``, compiled with the controller, not part of the export; each
+converted ctypes argument costs ~0.25 µs, so the measurements do not go as arguments). The
+adapter writes row k's pilot inputs and the measured deviations from trim (the ``host_*``
+columns' units) into the step's ``in[]``, calls ``ifs_controller_step`` and leaves ``out[]`` in
+row k of an array; the law returns that row's five commands as a tuple
+(``struct.unpack_from``).
 """
 
 from __future__ import annotations
@@ -131,7 +132,7 @@ class CompiledController:
         state = self.new_state()
         engine = _Engine(n=n, pilot=pilot.ctypes.data, out=out.ctypes.data,
                          state=ctypes.addressof(state))
-        step = functools.partial(self.lib.ifs_engine_step, ctypes.addressof(engine))
+        step, ref = self.lib.ifs_engine_step, ctypes.byref(engine)  # one pointer, made once
         pack = struct.Struct("6dq").pack_into
         unpack = struct.Struct("5d").unpack_from
         mem = memoryview(engine).cast("B")
@@ -140,7 +141,7 @@ class CompiledController:
 
         def law(k: int, c, y) -> tuple:
             pack(mem, 0, *y, k)
-            if step():
+            if step(ref):
                 raise ExportError(f"sample {k} is beyond the {n} planned pilot rows")
             return unpack(buf, k * stride)
 
@@ -160,8 +161,7 @@ def _load(path: str) -> ctypes.PyDLL:
     lib.ifs_controller_reset.argtypes = [ctypes.c_void_p]
     lib.ifs_controller_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     lib.ifs_controller_step.restype = None
-    if hasattr(lib, "ifs_engine_step"):
-        lib.ifs_engine_step.argtypes = [ctypes.c_void_p]
+    if hasattr(lib, "ifs_engine_step"):  # called with a byref() made once: no conversion
         lib.ifs_engine_step.restype = ctypes.c_int
     return lib
 
