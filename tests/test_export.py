@@ -228,13 +228,15 @@ def test_the_export_folder_holds_the_contract(exported, flown, session_design_fi
 
 
 @needs_cc
-def test_the_fmu_validates_and_simulates_like_the_python_controller(exported, flown):
+def test_the_fmu_validates_and_simulates_like_the_python_controller(exported, flown,
+                                                                    session_trim):
     """FMPy finds no problem in the FMU; simulated on a flight's logged inputs, its outputs
-    read after the step from t_k are the C's commands of row k, and so the logged ones."""
+    read after the step from t_k are the C's commands of row k, and the Python controller's
+    logged ones as in the first test."""
     fmpy = pytest.importorskip("fmpy")
     from fmpy.validation import validate_fmu
 
-    from ifs_testbed.export.replay import deviations, history_inputs
+    from ifs_testbed.export.replay import deviations, history_inputs, python_commands
 
     fmu = str(exported / "ifs_controller.fmu")
     assert validate_fmu(fmu) == []
@@ -254,6 +256,13 @@ def test_the_fmu_validates_and_simulates_like_the_python_controller(exported, fl
     dev = deviations({c: ctypes_out[:, j] for j, c in enumerate(_columns(ec))}, got,
                      _columns(ec))
     assert max(dev.values()) <= EXACT, dev
+    ctl, limits = flown[CONFIGS[-1]][2:4]
+    stepped, _ = python_commands(ctl, session_trim, limits, inputs, ec)
+    cmds = _columns(ec)[:5]
+    spread = deviations(h, stepped, cmds)
+    logged = deviations(h.iloc[:-1], got[:, :5], cmds)  # against the Python controller's log
+    for name in cmds:
+        assert logged[name] <= max(EXACT, 4 * spread[name]), (name, logged[name], spread[name])
     np.testing.assert_allclose(got[0, :5], ec.trim_commands, atol=0.05)
 
 
