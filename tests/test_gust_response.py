@@ -230,6 +230,8 @@ def test_gust_response_is_a_checked_setting_with_its_own_run_id():
     assert spec.run_id.endswith("__gust-target__no-rotary-gust")
     host = RunSpec(target="b747", scenario="turn", design_path="d.json")
     assert "gust" not in host.run_id and "gust_response" not in host.to_dict()
+    with pytest.raises(IfsError, match="--engine c does not run the gust feedforward"):
+        FlightSpec("b747", "turn", gust_response="target", engine="c")
 
 
 def test_fly_cli_refuses_an_unknown_gust_response(capsys):

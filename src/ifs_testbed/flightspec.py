@@ -17,7 +17,13 @@ from typing import Any
 from .condition import NOMINAL, FlightCondition
 from .controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD, check_configuration
 from .errors import IfsError
-from .names import DEFAULT_GUST_RESPONSE, DEFAULT_PILOT_FILTER, TURBULENCE_LEVELS
+from .names import (
+    DEFAULT_ENGINE,
+    DEFAULT_GUST_RESPONSE,
+    DEFAULT_PILOT_FILTER,
+    ENGINES,
+    TURBULENCE_LEVELS,
+)
 from .signals import DT
 
 RATE_HZ = 1.0 / DT
@@ -64,6 +70,9 @@ class FlightSpec:
     paper's, or the minimal one the exact feedforward can fly). ``gust_response`` is what the
     pilot feels in turbulence (:data:`ifs_testbed.names.GUST_RESPONSES`: the host's own gust
     response, or the target's, issue 25), the rotary gust measured if ``gust_rotary``.
+    ``engine`` names what computes the commands every sample (:data:`ifs_testbed.names.ENGINES`:
+    the Python controller, or the exported C compiled and loaded through ctypes,
+    :mod:`ifs_testbed.export.engine`).
     """
 
     target: Any
@@ -81,6 +90,7 @@ class FlightSpec:
     pilot_filter: str = DEFAULT_PILOT_FILTER
     gust_response: str = DEFAULT_GUST_RESPONSE
     gust_rotary: bool = True
+    engine: str = DEFAULT_ENGINE
 
     def __post_init__(self) -> None:
         fix = object.__setattr__
@@ -115,6 +125,12 @@ class FlightSpec:
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0):
             raise IfsError(f"rate {self.rate_hz} Hz: give a positive loop rate")
         frames_per_sample(self.dt_jsbsim, self.dt)
+        if self.engine not in ENGINES:
+            raise IfsError(f"unknown engine {self.engine!r}; choose one of {', '.join(ENGINES)}")
+        if self.engine != DEFAULT_ENGINE and self.gust_response != DEFAULT_GUST_RESPONSE:
+            raise IfsError(f"--engine {self.engine} does not run the gust feedforward (the export "
+                           "covers the feedforward chain and the attitude and 2dof feedbacks); "
+                           "fly --gust-response target with --engine python")
         if not isinstance(self.pilot, bool):
             raise IfsError(f"pilot must be True or False, not {self.pilot!r}")
 
@@ -145,6 +161,8 @@ class FlightSpec:
             del d["gust_response"]  # the host's own gust response: as before
         if self.gust_rotary:
             del d["gust_rotary"]
+        if self.engine == DEFAULT_ENGINE:
+            del d["engine"]  # the Python controller: the record (and key) as before
         if self.host_overrides:
             d["host_overrides"] = [list(p) for p in self.host_overrides]
         else:

@@ -3,10 +3,18 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from ..condition import NOMINAL, FlightCondition
 from ..controllers import DEFAULT_FEEDBACK, DEFAULT_FEEDFORWARD, FEEDBACKS, FEEDFORWARDS, Entry
-from ..names import DEFAULT_GUST_RESPONSE, DEFAULT_PILOT_FILTER, GUST_RESPONSES, PILOT_FILTERS
+from ..names import (
+    DEFAULT_ENGINE,
+    DEFAULT_GUST_RESPONSE,
+    DEFAULT_PILOT_FILTER,
+    ENGINES,
+    GUST_RESPONSES,
+    PILOT_FILTERS,
+)
 
 
 def add_condition_args(parser: argparse.ArgumentParser) -> None:
@@ -72,3 +80,24 @@ def add_configuration_args(p: argparse.ArgumentParser, many: bool = False) -> No
                        help=f"{ff} (default {DEFAULT_FEEDFORWARD})")
         p.add_argument("--feedback", choices=list(FEEDBACKS), default=DEFAULT_FEEDBACK,
                        help=f"{fb} (default {DEFAULT_FEEDBACK})")
+
+
+def add_engine_arg(p: argparse.ArgumentParser) -> None:
+    """``--engine``: what computes the commands every sample (``names.ENGINES``, issue 26)."""
+    listing = "; ".join(f"{k}: {v}" for k, v in ENGINES.items())
+    p.add_argument("--engine", choices=list(ENGINES), default=DEFAULT_ENGINE,
+                   help=f"{listing} (default {DEFAULT_ENGINE})")
+
+
+def check_out(out: Path, marker: str, verb: str, what: str) -> None:
+    """Refuse an ``--out`` that would destroy something other than an earlier ``verb``'s folder
+    (one that holds ``marker``); ``what`` names what goes in it."""
+    from ..errors import IfsError
+
+    if out.is_file():
+        raise IfsError(f"--out {out} is a file; give a folder for {what}")
+    if out.resolve() == Path.cwd().resolve():
+        raise IfsError(f"--out is the current folder; give a new folder for {what}")
+    if out.is_dir() and any(out.iterdir()) and not (out / marker).is_file():
+        raise IfsError(f"--out {out} holds other files (it is not the folder of an earlier "
+                       f"'{verb}'); give a new or empty folder")

@@ -12,12 +12,13 @@ from pathlib import Path
 
 from ..atomic import atomic_dir
 from ..condition import NOMINAL
-from ..errors import IfsError
 from ..names import TURBULENCE_LEVELS
 from .common import (
     add_condition_args,
     add_configuration_args,
+    add_engine_arg,
     add_gust_response_arg,
+    check_out,
     condition_from_args,
 )
 
@@ -33,6 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="design JSON (default: design the nominal inverse now)")
     add_condition_args(p)
     add_configuration_args(p)
+    add_engine_arg(p)
     p.add_argument("--turbulence", default="none", choices=list(TURBULENCE_LEVELS),
                    help="JSBSim Milspec Dryden turbulence level (default none)")
     p.add_argument("--seed", type=int, default=0, help="turbulence random seed")
@@ -44,28 +46,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
-def _check_out(out: Path) -> None:
-    """Refuse an ``--out`` that would destroy something other than an earlier flight's folder."""
-    if out.is_file():
-        raise IfsError(f"--out {out} is a file; give a folder for the run's outputs")
-    if out.resolve() == Path.cwd().resolve():
-        raise IfsError("--out is the current folder; give a new folder for the run's outputs")
-    if out.is_dir() and any(out.iterdir()) and not (out / "metrics.json").is_file():
-        raise IfsError(f"--out {out} holds other files (it is not the folder of an earlier "
-                       "'fly'); give a new or empty folder")
-
-
 def _run(args: argparse.Namespace) -> int:
     from ..flight import run_flight
     from ..flightspec import FlightSpec
     from ..metrics import summary_line
     from ..scenarios import check_shortened
 
-    _check_out(args.out)
+    check_out(args.out, "metrics.json", "fly", "the run's outputs")
     spec = FlightSpec(args.target, args.scenario, condition_from_args(args), args.feedforward,
                       args.feedback, turbulence=args.turbulence, seed=args.seed,
                       duration_s=args.duration, pilot_filter=args.pilot_filter,
-                      rate_hz=args.rate_hz, gust_response=args.gust_response,
+                      rate_hz=args.rate_hz, engine=args.engine,
+                      gust_response=args.gust_response,
                       gust_rotary=not args.no_rotary_gust)
     check_shortened([args.scenario], args.duration)  # before the design: never clipped
     if args.seed and args.turbulence == "none":
