@@ -10,8 +10,8 @@ SCRIPTS = sorted((Path(__file__).resolve().parents[1] / "scripts").glob("*.py"))
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.stem)
-def test_script_short_mode(script, tmp_path):
-    out = tmp_path / "out"
+def test_script_short_mode(script, campaign_dir):
+    out = campaign_dir("out")  # the session's nominal design in its cache: not designed again
     proc = subprocess.run([sys.executable, str(script), "--short", "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]

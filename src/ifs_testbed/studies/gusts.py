@@ -149,8 +149,15 @@ class GustStudy:
 
     def run(self, ctx: StudyContext) -> pd.DataFrame:
         return run_gust_study(ctx.out_dir, ctx.executor, ctx.design_path, ctx.targets,
-                              self.scenarios, self.level, self.seeds, ctx.duration_s,
-                              ctx.progress, ctx.configs, ctx.flight, self.responses)
+                              self.flown_scenarios(ctx.scenarios), self.level, self.seeds,
+                              ctx.duration_s, ctx.progress, ctx.configs, ctx.flight,
+                              self.responses)
+
+    def flown_scenarios(self, campaign_scenarios: Sequence[str]) -> list[str]:
+        """Its scenarios that the campaign flies too, or all of its own if the campaign flies
+        none of them (a campaign of climbs still gets a gust study)."""
+        stems = {Path(s).stem for s in campaign_scenarios}
+        return [s for s in self.scenarios if Path(s).stem in stems] or list(self.scenarios)
 
     def figure(self, table: pd.DataFrame, path: Path) -> Path:
         from ..plots.studies import plot_gusts
