@@ -292,3 +292,18 @@ def test_calm_air_is_unchanged_by_the_gust_feedforward(session_design_file):
     for c in ("host_u", "host_w", "host_theta_deg", "host_v", "host_phi_deg", "cmd_da"):
         assert np.abs(a[c] - b[c]).max() < 1e-6 * max(1.0, np.abs(a[c]).max()), c
     assert "gust_u" not in a.columns and "gust_u" in b.columns
+
+
+def test_a_gust_measurement_delay_is_whole_samples_and_shifts_the_estimate(session_design_file):
+    from ifs_testbed.flight import fly
+
+    with pytest.raises(IfsError, match="whole number"):
+        FlightSpec("b747", "turn", gust_delay_s=0.03)
+    assert RunSpec(target="b747", scenario="turn", design_path="d.json",
+                   gust_delay_s=0.04).run_id.endswith("__gust-delay40ms")
+    h = fly(FlightSpec("jetstar", "rudder-doublet", turbulence="moderate", seed=1, pilot=False,
+                       duration_s=4.0, gust_delay_s=0.04), session_design_file).history
+    for c in ("u", "w", "v", "p", "q", "r"):  # the estimate is the truth two samples late
+        est, truth = h[f"gust_{c}"].to_numpy(), h[f"gust_true_{c}"].to_numpy()
+        assert not est[:2].any()
+        np.testing.assert_allclose(est[2:], truth[:-2], atol=1e-9)

@@ -69,7 +69,8 @@ class FlightSpec:
     names the filter on the pilot's inputs (:data:`ifs_testbed.names.PILOT_FILTERS`: the
     paper's, or the minimal one the exact feedforward can fly). ``gust_response`` is what the
     pilot feels in turbulence (:data:`ifs_testbed.names.GUST_RESPONSES`: the host's own gust
-    response, or the target's, issue 25), the rotary gust measured if ``gust_rotary``.
+    response, or the target's, issue 25), the rotary gust measured if ``gust_rotary``, the
+    measurement ``gust_delay_s`` late (a whole number of samples; 0: JSBSim's ideal air data).
     ``engine`` names what computes the commands every sample (:data:`ifs_testbed.names.ENGINES`:
     the Python controller, or the exported C compiled and loaded through ctypes,
     :mod:`ifs_testbed.export.engine`).
@@ -90,6 +91,7 @@ class FlightSpec:
     pilot_filter: str = DEFAULT_PILOT_FILTER
     gust_response: str = DEFAULT_GUST_RESPONSE
     gust_rotary: bool = True
+    gust_delay_s: float = 0.0
     engine: str = DEFAULT_ENGINE
 
     def __post_init__(self) -> None:
@@ -111,6 +113,10 @@ class FlightSpec:
                             self.gust_response)
         if not isinstance(self.gust_rotary, bool):
             raise IfsError(f"gust_rotary must be True or False, not {self.gust_rotary!r}")
+        n = self.gust_delay_s * self.rate_hz if math.isfinite(self.gust_delay_s) else -1.0
+        if n < 0 or abs(n - round(n)) > 1e-9:
+            raise IfsError(f"gust measurement delay {self.gust_delay_s} s: give zero or a whole "
+                           f"number of the loop's {1.0 / self.rate_hz:g} s samples")
         if not isinstance(self.condition, FlightCondition):
             raise IfsError(f"condition must be a FlightCondition, not {self.condition!r}")
         if self.turbulence not in TURBULENCE_LEVELS:
@@ -161,6 +167,8 @@ class FlightSpec:
             del d["gust_response"]  # the host's own gust response: as before
         if self.gust_rotary:
             del d["gust_rotary"]
+        if not self.gust_delay_s:
+            del d["gust_delay_s"]
         if self.engine == DEFAULT_ENGINE:
             del d["engine"]  # the Python controller: the record (and key) as before
         if self.host_overrides:

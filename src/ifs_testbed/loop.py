@@ -108,6 +108,23 @@ def _law(flight_ctl, tp, trim_cmd: np.ndarray, model: np.ndarray, limits):
         reference=reference))
 
 
+def _late(read, n: int):
+    """``read`` (``Host.read_with_gust``) with its gust estimate (items 6-11) ``n`` samples
+    late, zero before the first (a measurement delay, issue 25); the truth stays current."""
+    if n <= 0:
+        return read
+    from collections import deque
+
+    past = deque([(0.0,) * 6] * n)
+
+    def late() -> tuple:
+        y = read()
+        past.append(y[6:12])
+        return (*y[:6], *past.popleft(), *y[12:])
+
+    return late
+
+
 def _no_frame() -> None:
     """Stands in for the second JSBSim frame of a hold when dt_jsbsim = 0.02 s."""
 
@@ -155,8 +172,10 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
     gusty = spec.turbulence != "none" or flight_ctl.gust is not None
     law = _law(flight_ctl, tp, trim_cmd, model, limits)
     t_loop0 = time.perf_counter()
-    stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt,
-                                      host.read_with_gust if gusty else host.read_matched)
+    read = host.read_matched
+    if gusty:
+        read = _late(host.read_with_gust, round(spec.gust_delay_s / spec.dt))
+    stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt, read)
     t_loop = time.perf_counter() - t_loop0
     host_time = host.time
     if stopped:

@@ -89,6 +89,8 @@ class RunSpec(FlightSpec):
             parts.append(f"gust-{self.gust_response}")
         if not self.gust_rotary:
             parts.append("no-rotary-gust")
+        if self.gust_delay_s:
+            parts.append(f"gust-delay{1000 * self.gust_delay_s:g}ms")
         if self.engine != DEFAULT_ENGINE:
             parts.append(f"{self.engine}-engine")
         if self.host_overrides:

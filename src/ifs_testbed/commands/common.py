@@ -51,6 +51,9 @@ def add_gust_response_arg(p: argparse.ArgumentParser, many: bool = False) -> Non
     p.add_argument("--no-rotary-gust", action="store_true",
                    help="with --gust-response target: measure the translational gust only, not "
                         "the rotary gust (docs/gusts.md)")
+    p.add_argument("--gust-delay-ms", type=float, default=0.0, metavar="MS",
+                   help="the gust measurement's delay, ms, a whole number of samples (default 0: "
+                        "JSBSim's ideal air data)")
 
 
 def _listing(registry: dict[str, Entry]) -> str:

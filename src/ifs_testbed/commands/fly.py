@@ -58,7 +58,8 @@ def _run(args: argparse.Namespace) -> int:
                       duration_s=args.duration, pilot_filter=args.pilot_filter,
                       rate_hz=args.rate_hz, engine=args.engine,
                       gust_response=args.gust_response,
-                      gust_rotary=not args.no_rotary_gust)
+                      gust_rotary=not args.no_rotary_gust,
+                      gust_delay_s=args.gust_delay_ms / 1000.0)
     check_shortened([args.scenario], args.duration)  # before the design: never clipped
     if args.seed and args.turbulence == "none":
         print("note: --seed has no effect without --turbulence", file=sys.stderr)
