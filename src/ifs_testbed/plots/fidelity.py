@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import muad
-from . import no_minor_labels
+from . import fixed_layout, no_minor_labels
 
 
 def plot_mismatch(entry: dict, path: Path, title: str = "") -> Path:
@@ -56,5 +56,5 @@ def mismatch_figure(entry: dict, title: str = ""):
     verdict = {True: "inside", False: "OUTSIDE", None: "not judged"}[v.get("inside")]
     ax[0].set_title(f"{title}\nMUAD: {verdict}; J = {entry.get('cost_J') or float('nan'):.1f}",
                     fontsize=9)
-    fig.tight_layout()
+    fixed_layout(fig, 2 + title.count("\n"), hspace=0.15)
     return fig

@@ -24,6 +24,7 @@ import pandas as pd
 
 from ..signals import LAT_MATCHED as LAT
 from ..signals import LON_MATCHED as LON
+from . import fixed_layout
 
 LABELS = {
     "u": "u (m/s)",
@@ -77,7 +78,7 @@ def plot_comparison(history: pd.DataFrame, metrics: dict[str, Any], path: Path,
     flag = "" if metrics.get("ok") else "  [NOT OK]"
     sat = "  [actuator saturated]" if metrics.get("saturated") else ""
     fig.suptitle(f"{title}{flag}{sat}", fontsize=10)
-    fig.tight_layout()
+    fixed_layout(fig)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -109,7 +110,7 @@ def plot_inputs(history: pd.DataFrame, path: Path, title: str = "") -> Path:
     for a in axes:
         a.grid(True, alpha=0.3)
     fig.suptitle(f"{title}\npilot inputs and host commands", fontsize=10)
-    fig.tight_layout()
+    fixed_layout(fig, 2)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -143,7 +144,7 @@ def plot_gust(history: pd.DataFrame, path: Path, title: str = "") -> Path:
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(f"{title}\nthe gust (measured, true: dotted) and the responses to it",
                  fontsize=10)
-    fig.tight_layout()
+    fixed_layout(fig, 3)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
