@@ -307,3 +307,12 @@ def test_a_gust_measurement_delay_is_whole_samples_and_shifts_the_estimate(sessi
         est, truth = h[f"gust_{c}"].to_numpy(), h[f"gust_true_{c}"].to_numpy()
         assert not est[:2].any()
         np.testing.assert_allclose(est[2:], truth[:-2], atol=1e-9)
+
+
+def test_the_summary_line_names_the_target_in_the_same_air(gust_flights):
+    from ifs_testbed.metrics import summary_line
+
+    m = gust_flights["target"].metrics
+    line = summary_line(m)
+    w = m["variables"]["w"]["nrmse_target_in_gust"]
+    assert "against the target in the same air u " in line and f"w {100 * w:.2f} %" in line

@@ -85,7 +85,8 @@ def flight_metrics(
 
 
 def summary_line(metrics: dict[str, Any]) -> str:
-    """One line: judged NRMSEs against the limit, saturation, verdict."""
+    """One line: judged NRMSEs against the limit (and, in turbulence, against the target in the
+    same air: issue 25's judge), saturation, verdict."""
     parts = []
     for name in metrics["judged"]:
         v = metrics["variables"][name]
@@ -95,4 +96,8 @@ def summary_line(metrics: dict[str, Any]) -> str:
     verdict = "OK" if metrics["ok"] else "NOT OK"
     sat = "saturated" if metrics["saturated"] else "no saturation"
     stop = f"; stopped: {metrics['stopped']}" if metrics.get("stopped") else ""
-    return f"NRMSE {', '.join(parts)} (limit {limit:g} %); {sat}{stop}: {verdict}"
+    air = [f"{n} {100 * metrics['variables'][n]['nrmse_target_in_gust']:.2f} %"
+           for n in metrics["judged"]
+           if metrics["variables"][n].get("nrmse_target_in_gust") is not None]
+    air_text = f"; against the target in the same air {', '.join(air)}" if air else ""
+    return f"NRMSE {', '.join(parts)} (limit {limit:g} %){air_text}; {sat}{stop}: {verdict}"
