@@ -206,17 +206,29 @@ def test_the_reference_model_is_the_target_driven_by_the_raw_gust(session_plants
 
 
 def test_too_short_a_gust_filter_is_refused_or_solved_with_a_direct_term(session_plants):
+    """The default orders are the lowest without a command proportional to the gust; one lower
+    needs one, and longitudinally one lower still is refused in one line."""
+    from ifs_testbed.errors import RegulatorError
     from ifs_testbed.frames import in_host_frame
-    from ifs_testbed.synthesis.gust import GustFilter, gust_axis, target_gust_inputs
+    from ifs_testbed.synthesis.gust import GUST_ORDERS, GustFilter, gust_axis, target_gust_inputs
 
     alpha = session_plants.trim.alpha_rad
     t = load_target("b747")
-    axis = "longitudinal"
-    ax = gust_axis(getattr(in_host_frame(t, alpha), axis), target_gust_inputs(t, alpha)[axis],
-                   session_plants.longitudinal, session_plants.gust_input(axis), axis,
-                   GustFilter())
-    assert not np.asarray(ax.reference.D).any()  # 3rd order: no direct term needed
-    assert GUSTS[axis] == ("u", "w", "q")
+
+    def direct(axis: str, order: int) -> float:
+        ax = gust_axis(getattr(in_host_frame(t, alpha), axis),
+                       target_gust_inputs(t, alpha)[axis], getattr(session_plants, axis),
+                       session_plants.gust_input(axis), axis,
+                       GustFilter(orders={**GUST_ORDERS, axis: order}))
+        return float(np.abs(ax.reference.D).max())
+
+    for axis in ("longitudinal", "lateral"):
+        assert direct(axis, GUST_ORDERS[axis]) == 0.0
+        assert direct(axis, GUST_ORDERS[axis] - 1) > 0.1
+    with pytest.raises(RegulatorError, match="derivatives of the gust") as err:
+        direct("longitudinal", 1)
+    assert "\n" not in str(err.value)
+    assert GUSTS["longitudinal"] == ("u", "w", "q")
 
 
 # --------------------------------------------------------------------------- the flights

@@ -2,26 +2,25 @@
 
 With ``--gust-response target`` the host flies what the target would do in the air it meets.
 The gust g that the host measures (:func:`ifs_testbed.airdata.gust_estimate`, body axes) drives,
-besides the pilot's exosystem (X1), a second one per axis:
+besides the pilot's exosystem (X1), per axis (docs/gusts.md):
 
-    ż = F z + G_g g:  a lag filter 1/(τ_c s + 1)^r on each gust component c, then the target
-                      driven by its point gust B_g,t·R·g_f (pointgust.py; R takes the host's
-                      body axes into the target's), with Δh;
-    y_model,g = H z   (the target's response to the filtered gust: the reference's increment)
+* **the target, by the raw gust**: ẋ_t = A_t x_t + B_g,t·g (its point gust, pointgust.py, the
+  gust rotated into its axes), with Δh; its outputs are the reference's increment, so the
+  reference is the target's own gust response (no filter between the gust and the target).
+  ``Π_t A_t = A Π_t + B Γ_t``, ``C Π_t = C_t`` give the host motion x = Π_t x_t that flies it;
+* **what the host's own gust response does not supply**: in that motion the gust moves the host
+  by its own B_g,h·g (its linearization, :mod:`ifs_testbed.linearize`) where Π_t x_t moves by
+  Π_t B_g,t·g; only Δ = B_g,h − Π_t B_g,t must be cancelled. That needs the gust's derivatives
+  (longitudinally the gust enters u̇ directly and the power lever reaches u through three
+  integrations: 3rd order; laterally 2nd), so it acts on a filtered gust g_f = C_f z_f,
+  z_f the states of 1/(τ_c s + 1)^r on each component c:
 
-and the host's own point gust B_g,h·g_f (its linearization, :mod:`ifs_testbed.linearize`) is a
-disturbance of G, known from z. The regulator equations take it as such,
+      Π_f F_f = A Π_f + B Γ_f + Δ C_f,   C Π_f = 0                                 (X2g)
 
-    Π F = A Π + B Γ + B_g,h C_f,   C Π + D Γ = H                                  (X2g)
-
-and the zero dynamics and the direct term follow as for the pilot (:mod:`.exact`, (X3)): with
-u_ref,g = Γz + Wη (+ D_g g), d/dt(x − Πz − Vη) = A(x − Πz − Vη) − (Π G_g + V M) g, so the host's
-response to the filtered gust is cancelled and the target's put in its place. The filter exists
-because the gust is not known ahead: (X2g) needs its derivatives, as many as the host's
-structure (longitudinally the gust enters u̇ directly, and the power lever reaches u through three
-integrations: 3rd order; laterally 2nd). What the filter leaves (the gust above 1/τ, and the
-gust's own direct effect on the host) is for the feedback (``--feedback 2dof``), which tracks the
-gust-augmented reference.
+with the zero dynamics and the direct term as for the pilot (:mod:`.exact`, (X3)). With
+u_ref,g = Γ_t x_t + Γ_f z_f + W η (+ D_g g) the error obeys ė = A e + Δ (g − g_f): the filter's
+lag acts only on the difference of the two aircraft's gust sensitivities; what it leaves is for
+the feedback (``--feedback 2dof``), which tracks the gust-augmented reference.
 
 Only the translational gust (u_g, w_g, v_g) drives the target: its point gust has no rotary
 input. A real target would respond to the rotary gust too (its p_g mostly in roll); the host's
@@ -54,7 +53,10 @@ GUST_TAU_S = {"u": 0.05, "w": 0.10, "q": 0.05, "v": 0.035, "p": 0.035, "r": 0.03
 """The gust filter's time constant per component, s: the feasibility study's of issue 25 (w_g's
 0.10 s keeps the power lever's rate near 110 mm/s of its 200 mm/s limit; 0.05 s asks ~300)."""
 GUST_ORDERS = {"longitudinal": 3, "lateral": 2}
-"""The gust filter's order per axis: the lowest that (X2g) admits (module docstring)."""
+"""The gust filter's order per axis: the lowest with which (X2g) needs no direct term. Measured on
+the B747: longitudinally 1st order is refused (it would need the gust's derivative itself) and
+2nd order solves only with a command proportional to the measured gust (up to 15.7 per m/s),
+which the actuators' rate limits could not follow; laterally 1st order needs such a term."""
 
 
 @dataclass(frozen=True)
