@@ -125,6 +125,30 @@ def test_loes_fit_recovers_a_known_roll_system_with_delay():
     assert f.params["tau_e_s"] == pytest.approx(0.1, abs=1e-4)
 
 
+def test_a_warm_started_loes_fit_finds_the_multi_start_fit():
+    """Issue 27: the model's and the host's fits start from the target's. From a neighbour's
+    fit (another system of the same form) the known system is recovered as from the form's own
+    starts: the same parameters and cost; a poor fit falls back to the form's own starts."""
+    s = ct.tf("s")
+    delay = np.exp(-0.08j * OM)
+
+    def pitch(k, inv_t2, zeta, w):
+        h = fr.analytic(k * (s + inv_t2) / (s * (s**2 + 2 * zeta * w * s + w**2)), OM)
+        return fr.FrequencyResponse(OM, h.response * delay, h.coherence)
+
+    neighbour = loes.fit(pitch(-1.6, 0.6, 0.55, 2.0), "pitch", form="short period")
+    h = pitch(-2.0, 0.8, 0.7, 2.5)
+    cold = loes.fit(h, "pitch", form="short period")
+    warm = loes.fit(h, "pitch", form="short period", warm=neighbour)
+    assert warm.params == pytest.approx(cold.params, rel=1e-5)
+    assert warm.cost == pytest.approx(cold.cost, abs=1e-9)
+    assert warm.params["omega_sp_radps"] == pytest.approx(2.5, rel=1e-3)
+    noisy = fr.FrequencyResponse(OM, h.response * (1 + 0.5 * np.sin(7 * OM)), h.coherence)
+    poor = loes.fit(noisy, "pitch", form="short period", warm=neighbour)
+    assert poor.cost > loes.FORM_COST_MAX
+    assert poor == loes.fit(noisy, "pitch", form="short period")  # as without the warm start
+
+
 @pytest.mark.parametrize("name", ["b747", "jetstar"])
 def test_the_targets_own_loes_reproduces_its_modes_within_5_percent(name):
     target = load_target(name)

@@ -100,8 +100,8 @@ def axis_fidelity(history, saturation, target, axis: str,
         return entry
     tas = target.trim.get("tas_mps")
     f_target = loes.fit(target_response(target, axis, omega), axis, tas_mps=tas)
-    f_model = loes.fit(h_model, axis, form=f_target.form, tas_mps=tas)
-    f_host = loes.fit(h_host, axis, form=f_target.form, tas_mps=tas)
+    f_model = loes.fit(h_model, axis, form=f_target.form, tas_mps=tas, warm=f_target)
+    f_host = loes.fit(h_host, axis, form=f_target.form, tas_mps=tas, warm=f_target)
     read = levels.pitch_levels if axis == "pitch" else levels.roll_levels
     lv = {k: read(f.to_dict()) for k, f in (("target", f_target), ("model", f_model),
                                              ("host", f_host))}

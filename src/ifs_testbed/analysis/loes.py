@@ -123,8 +123,11 @@ def _points(resp: FrequencyResponse, band, gamma2_min):
 
 
 def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
-             gamma2_min: float = COHERENCE_MIN) -> LoesFit:
-    """Fit one form (module doc) to ``resp``; raises ValueError if < 2·(parameters) points."""
+             gamma2_min: float = COHERENCE_MIN,
+             starts: tuple[tuple[float, ...], ...] | None = None) -> LoesFit:
+    """Fit one form (module doc) to ``resp`` from ``starts`` (parameter tuples in the form's
+    order; None: the form's own), both signs of K; raises ValueError if < 2·(parameters)
+    points."""
     form = FORMS[form_name]
     w, h, wt = _points(resp, band, gamma2_min)
     npar = len(form.params) + 1
@@ -145,7 +148,7 @@ def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
 
     best = None
     for sign in (1.0, -1.0):
-        for x0 in form.starts:
+        for x0 in form.starts if starts is None else starts:
             p0 = dict(zip(form.params, x0, strict=True))
             g0 = np.abs(h) / np.abs(form.evaluate(p0, s))
             start = np.array([float(np.log(np.median(g0))), *x0])
@@ -165,8 +168,15 @@ def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
 
 
 def fit(resp: FrequencyResponse, axis: str, form: str | None = None, tas_mps: float | None = None,
-        band=BAND_RADPS, gamma2_min: float = COHERENCE_MIN) -> LoesFit:
+        band=BAND_RADPS, gamma2_min: float = COHERENCE_MIN,
+        warm: LoesFit | None = None) -> LoesFit:
     """The LOES of ``axis`` ("pitch" or "roll"): ``form`` if given, else chosen (module doc).
+
+    ``warm``: a fit of the same form to a similar response (the target's, for the model and the
+    host): the fit starts from its parameters alone; a poor fit (cost above ``FORM_COST_MAX``),
+    whose parameters the data leave ill-determined, is made from the form's own starts as
+    without ``warm``. Measured on the main job's 32 model and host fits (issue 27,
+    docs/fidelity.md): the same cost to 1e-9 and the same parameters to 4e-5.
 
     Pitch fits get CAP = ωsp²/(n/α) with n/α = V/(g·Tθ2) when ``tas_mps`` is given and
     1/Tθ2 > 0 (the usual approximation for n/α).
@@ -175,6 +185,11 @@ def fit(resp: FrequencyResponse, axis: str, form: str | None = None, tas_mps: fl
         f = fit_form(resp, SIMPLE[axis], band, gamma2_min)
         if f.cost > FORM_COST_MAX:
             f = fit_form(resp, EXTENDED[axis], band, gamma2_min)
+    elif warm is not None and warm.form == form:
+        start = tuple(warm.params[p] for p in FORMS[form].params)
+        f = fit_form(resp, form, band, gamma2_min, starts=(start,))
+        if f.cost > FORM_COST_MAX:  # a poor fit: its parameters are ill-determined; as before
+            f = fit_form(resp, form, band, gamma2_min)
     else:
         f = fit_form(resp, form, band, gamma2_min)
     if axis == "pitch":
