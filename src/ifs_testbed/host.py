@@ -444,8 +444,7 @@ class Host:
         pa, qa, ra = (g[f"velocities/{c}-aero-rad_sec"]() for c in "pqr")
         ned = tuple(g[f"velocities/v-{c}-fps"]() * M_PER_FT for c in ("north", "east", "down"))
         est = gust_estimate(g["velocities/vt-fps"]() * M_PER_FT, g["aero/alpha-rad"](),
-                            g["aero/beta-rad"](), ned, g["attitude/phi-rad"](),
-                            g["attitude/theta-rad"](), g["attitude/psi-rad"]())
+                            g["aero/beta-rad"](), ned, y[4], y[2], g["attitude/psi-rad"]())
         rotary = (p - pa, q - qa, r - ra)  # differential air data, taken ideal (airdata.py)
         truth = ((u - ua) * M_PER_FT, (w - wa) * M_PER_FT, (v - va) * M_PER_FT)
         return (*y, *est, *rotary, *truth, *rotary)

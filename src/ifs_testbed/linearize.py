@@ -115,12 +115,16 @@ def jacobian(
 
 def _resolve_alphadot(J: np.ndarray, trim: TrimPoint) -> np.ndarray:
     """Eliminate the last column (∂/∂α̇) of J: every row of ẋ = J·z + e·α̇, α̇ = c·ẋ, solved."""
-    e = J[:, -1]
+    return _with_alphadot(J[:, :-1], J[:, -1], trim)
+
+
+def _with_alphadot(cols: np.ndarray, e: np.ndarray, trim: TrimPoint) -> np.ndarray:
+    """Columns of ẋ = cols·z + e·α̇ with α̇ = c·ẋ solved: (I − e c)⁻¹·cols."""
     c = np.zeros(len(_DERIVS))
     u0, w0 = trim.u_mps, trim.w_mps
     c[_DERIVS.index("udot")] = -w0 / (u0 * u0 + w0 * w0)
     c[_DERIVS.index("wdot")] = u0 / (u0 * u0 + w0 * w0)
-    return np.linalg.solve(np.eye(len(_DERIVS)) - np.outer(e, c), J[:, :-1])
+    return np.linalg.solve(np.eye(len(_DERIVS)) - np.outer(e, c), cols)
 
 
 _KINEMATIC_ROWS = ("phidot", "thetadot", "hdot")
@@ -151,11 +155,7 @@ def gust_columns(J: np.ndarray, variables: tuple[str, ...], trim: TrimPoint,
         cols.append(-col)
     Bg = np.column_stack(cols)
     if "adot" in variables:
-        e = J[:, variables.index("adot")]
-        c = np.zeros(len(_DERIVS))
-        c[_DERIVS.index("udot")] = -w0 / (u0 * u0 + w0 * w0)
-        c[_DERIVS.index("wdot")] = u0 / (u0 * u0 + w0 * w0)
-        Bg = np.linalg.solve(np.eye(len(_DERIVS)) - np.outer(e, c), Bg)
+        Bg = _with_alphadot(Bg, J[:, variables.index("adot")], trim)
     return Bg
 
 

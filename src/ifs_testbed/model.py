@@ -118,14 +118,18 @@ def target_response(target, pilot: np.ndarray, roles: Sequence[str], dt: float,
     pilot = delayed(pilot, roles, delay_samples(target, dt))  # the target's own delay
     for axis in (target.longitudinal, target.lateral):
         cols = [list(roles).index(r) for r in axis.input_labels]
-        sysd = ct.sample_system(axis, dt, method="foh")
-        n = len(pilot)
-        resp = ct.forced_response(sysd, T=np.arange(n) * dt, U=pilot[:, cols].T)
-        y = np.atleast_2d(resp.outputs)
-        for name in outputs:
-            if name in axis.output_labels:
-                out[name] = y[list(axis.output_labels).index(name)]
+        out |= _foh_outputs(axis, pilot[:, cols], dt, outputs)
     return out
+
+
+def _foh_outputs(sys: ct.StateSpace, u: np.ndarray, dt: float,
+                 outputs: Sequence[str]) -> dict[str, np.ndarray]:
+    """``sys`` from rest driven by the samples ``u`` (rows) joined linearly between samples
+    (``control.sample_system``, FOH): each of ``outputs`` that ``sys`` has."""
+    sysd = ct.sample_system(sys, dt, method="foh")
+    y = np.atleast_2d(ct.forced_response(sysd, T=np.arange(len(u)) * dt, U=u.T).outputs)
+    labels = list(sys.output_labels)
+    return {name: y[labels.index(name)] for name in outputs if name in labels}
 
 
 def with_actuators(axis: ct.StateSpace, lags_s: Mapping[str, float]) -> ct.StateSpace:
@@ -216,20 +220,16 @@ def target_gust_response(target, alpha0_host_rad: float, gust: np.ndarray, dt: f
     w_g, v_g in the HOST's body axes, m/s, rotated into the target's by α0_t − α0_h), joined
     linearly between samples (FOH), outputs u, w in the host's body axes (frames.py). No pilot
     filter and no hold: the target itself in the same air."""
-    from .frames import in_host_frame, target_alpha0
-    from .pointgust import in_target_axes
+    from .frames import in_host_frame
+    from .pointgust import target_gust_inputs
 
-    R = in_target_axes(target_alpha0(target), alpha0_host_rad)
+    Bg = target_gust_inputs(target, alpha0_host_rad)
     host_frame = in_host_frame(target, alpha0_host_rad)
     gust = np.atleast_2d(np.asarray(gust, dtype=float))
     out: dict[str, np.ndarray] = {}
     for name, g in (("longitudinal", gust[:, :2]), ("lateral", gust[:, 2:3])):
         axis = getattr(host_frame, name)
-        Bg = target.gust_input(name) @ (R if name == "longitudinal" else np.eye(1))
-        sysd = ct.sample_system(ct.ss(axis.A, Bg, axis.C, np.zeros((axis.noutputs, Bg.shape[1]))),
-                                dt, method="foh")
-        y = np.atleast_2d(ct.forced_response(sysd, T=np.arange(len(g)) * dt, U=g.T).outputs)
-        for o in outputs:
-            if o in axis.output_labels:
-                out[o] = y[list(axis.output_labels).index(o)]
+        sys = ct.ss(axis.A, Bg[name], axis.C, np.zeros((axis.noutputs, Bg[name].shape[1])),
+                    outputs=list(axis.output_labels))
+        out |= _foh_outputs(sys, g, dt, outputs)
     return out

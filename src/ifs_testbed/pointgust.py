@@ -69,6 +69,16 @@ def with_gust_inputs(model: ct.StateSpace, Bg: np.ndarray, names) -> ct.StateSpa
                  outputs=list(model.output_labels), name=model.name)
 
 
+def target_gust_inputs(target, alpha0_host_rad: float) -> dict[str, np.ndarray]:
+    """Per axis the target's point gust B_g for a gust in the HOST's body axes (columns
+    ``TRANSLATIONAL[axis]``): ``Target.gust_input`` rotated by α0_t − α0_h longitudinally."""
+    from .frames import target_alpha0
+
+    R = in_target_axes(target_alpha0(target), alpha0_host_rad)
+    return {"longitudinal": target.gust_input("longitudinal") @ R,
+            "lateral": target.gust_input("lateral")}
+
+
 def in_target_axes(alpha0_target_rad: float, alpha0_host_rad: float) -> np.ndarray:
     """The matrix that takes a gust (u_g, w_g) in the host's body axes into the target's: the
     transpose of :func:`ifs_testbed.frames.rotation` (α0_t − α0_h), which takes the target's

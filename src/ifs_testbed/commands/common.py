@@ -37,7 +37,7 @@ def add_rate_arg(p: argparse.ArgumentParser) -> None:
 def add_gust_response_arg(p: argparse.ArgumentParser, many: bool = False) -> None:
     """``--gust-response`` (``names.GUST_RESPONSES``; with ``many``, a list for the gust study,
     default all) and, for one flight, ``--no-rotary-gust`` (issue 25)."""
-    listing = "; ".join(f"{k}: {v}" for k, v in GUST_RESPONSES.items())
+    listing = described(GUST_RESPONSES)
     if many:
         p.add_argument("--gust-response", nargs="+", choices=list(GUST_RESPONSES),
                        default=list(GUST_RESPONSES), metavar="NAME",
@@ -56,8 +56,13 @@ def add_gust_response_arg(p: argparse.ArgumentParser, many: bool = False) -> Non
                         "JSBSim's ideal air data)")
 
 
+def described(names: dict[str, str]) -> str:
+    """``name: description; ...`` of a names table (``names.PILOT_FILTERS``, ...) for --help."""
+    return "; ".join(f"{k}: {v}" for k, v in names.items())
+
+
 def _listing(registry: dict[str, Entry]) -> str:
-    return "; ".join(f"{e.name}: {e.description}" for e in registry.values())
+    return described({e.name: e.description for e in registry.values()})
 
 
 def add_configuration_args(p: argparse.ArgumentParser, many: bool = False) -> None:
@@ -66,7 +71,7 @@ def add_configuration_args(p: argparse.ArgumentParser, many: bool = False) -> No
     choices and their descriptions come from the registries (:mod:`ifs_testbed.controllers`,
     ``names.PILOT_FILTERS``)."""
     ff, fb = _listing(FEEDFORWARDS), _listing(FEEDBACKS)
-    pf = "; ".join(f"{k}: {v}" for k, v in PILOT_FILTERS.items())
+    pf = described(PILOT_FILTERS)
     add_rate_arg(p)
     p.add_argument("--pilot-filter", choices=list(PILOT_FILTERS), default=DEFAULT_PILOT_FILTER,
                    help=f"the filter on the pilot's inputs ({pf}; default "
@@ -87,7 +92,7 @@ def add_configuration_args(p: argparse.ArgumentParser, many: bool = False) -> No
 
 def add_engine_arg(p: argparse.ArgumentParser) -> None:
     """``--engine``: what computes the commands every sample (``names.ENGINES``, issue 26)."""
-    listing = "; ".join(f"{k}: {v}" for k, v in ENGINES.items())
+    listing = described(ENGINES)
     p.add_argument("--engine", choices=list(ENGINES), default=DEFAULT_ENGINE,
                    help=f"{listing} (default {DEFAULT_ENGINE})")
 

@@ -33,13 +33,14 @@ from typing import Any
 
 import pandas as pd
 
+from .. import names
 from ..controllers import PAPER
 from ..metrics import variable_metrics
 from ..runs import RunSpec, run_all
 from . import StudyContext
 
 GUST_SCENARIOS = ("elevator-doublet", "rudder-doublet", "turn")
-GUST_RESPONSES = ("host", "target")
+GUST_RESPONSES = tuple(names.GUST_RESPONSES)
 
 
 def study_specs(design_path: Path, targets: Sequence[str], scenarios: Sequence[str],

@@ -280,9 +280,9 @@ def exact_axis(
 
 def solve_reference(exo: ct.StateSpace, G: ct.StateSpace, matched: Sequence[str],
                     commands: Sequence[str], label: str, order: int,
-                    poles: dict[str, np.ndarray], E: np.ndarray | None = None) -> ExactAxis:
+                    poles: dict[str, np.ndarray]) -> ExactAxis:
     """(X2)–(X3) for an exosystem (X1) ``exo`` (outputs ``model_<y>``, a ``target_dh`` state if
-    any) and G, with G disturbed by ``E`` z (:func:`regulator`): the continuous reference.
+    any) and G: the continuous reference.
     ``order``: the filter's, for the refusal's message; ``poles``: the exosystem's, by source,
     for :func:`check_resonance`."""
     Lam, V, W = zero_dynamics(G, label)
@@ -294,7 +294,7 @@ def solve_reference(exo: ct.StateSpace, G: ct.StateSpace, matched: Sequence[str]
     Hm = H_all[[outs.index(f"model_{y}") for y in matched]]
     F, H = F_all[np.ix_(keep, keep)], Hm[:, keep]
     check_resonance(zeros, poles, label)
-    Pi_k, Gamma_k = regulator(G, F, H, None if E is None else np.asarray(E)[:, keep])
+    Pi_k, Gamma_k = regulator(G, F, H)
     q = exo.nstates
     Pi = np.zeros((G.nstates, q))
     Gamma = np.zeros((G.ninputs, q))

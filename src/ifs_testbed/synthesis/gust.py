@@ -38,7 +38,7 @@ import scipy.linalg
 
 from ..errors import RegulatorError
 from ..model import pilot_filter, with_height
-from ..pointgust import GUSTS, TRANSLATIONAL, in_target_axes
+from ..pointgust import GUSTS, TRANSLATIONAL, target_gust_inputs
 from ..signals import AXES, LAT_COMMANDS, LAT_MATCHED, LON_COMMANDS, LON_MATCHED
 from .exact import (
     ExactAxis,
@@ -141,16 +141,6 @@ def gust_axis(target_axis: ct.StateSpace, Bg_target: np.ndarray, G: ct.StateSpac
                 name=f"{axis}_gust_exosystem")
     return ExactAxis(label, exo, np.hstack([Pi_f, Pi_t]), np.hstack([Gam_f, Gam_t]), V, W, Lam,
                      M, ref)
-
-
-def target_gust_inputs(target, alpha0_host_rad: float) -> dict[str, np.ndarray]:
-    """Per axis the target's point gust B_g for a gust in the HOST's body axes (columns
-    ``TRANSLATIONAL[axis]``): ``Target.gust_input`` rotated by α0_t − α0_h longitudinally."""
-    from ..frames import target_alpha0
-
-    R = in_target_axes(target_alpha0(target), alpha0_host_rad)
-    return {"longitudinal": target.gust_input("longitudinal") @ R,
-            "lateral": target.gust_input("lateral")}
 
 
 def gust_references(target_host_frame, Bg_target: Mapping[str, np.ndarray], plants,
