@@ -53,10 +53,15 @@ def test_campaign_writes_report_metrics_and_every_run(campaign_dir):
     assert judged["nrmse"].notna().all()
 
     report = (out / "report.md").read_text()
-    for o in result.outcomes:
-        for png in (o.path).glob("*.png"):
-            assert f"runs/{o.spec.run_id}/{png.name}" in report
-            assert png.stat().st_size > 1000
+    for o in result.outcomes:  # --figures report: the first configuration's runs, the paper's
+        pngs = sorted(p.name for p in o.path.glob("*.png"))
+        paper = (o.spec.feedforward, o.spec.feedback) == ("lmi", "none")
+        assert pngs == (["comparison.png", "inputs.png"] if paper else []), o.spec.run_id
+        for png in pngs:
+            assert f"runs/{o.spec.run_id}/{png}" in report
+            assert (o.path / png).stat().st_size > 1000
+    unfigured = len(result.outcomes) * (configs - 1) // configs
+    assert f"{unfigured} flown runs have no figures here" in report
     assert "design-bode-longitudinal.png" in report
     assert "γ = ‖W(GḠ − I)‖∞" in report
     assert "Provenance of each run" in report
@@ -71,6 +76,32 @@ def test_campaign_writes_report_metrics_and_every_run(campaign_dir):
     again = run_campaign(out, workers=1, duration_s=SHORT_S, progress=False)
     assert {o.status for o in again.outcomes} == {"skipped"}
     assert {o.spec.run_id: _snapshot(o.path) for o in again.outcomes} == before
+
+
+def test_figures_asked_later_are_drawn_without_flying_again(campaign_dir, capsys):
+    from ifs_testbed.cli import main
+
+    out = campaign_dir("g")
+    kw = {"targets": ["b747"], "scenarios": ["rudder-doublet"], "duration_s": 4.0,
+          "progress": False, "feedforwards": ("lmi",), "feedbacks": ("none", "2dof")}
+    first = run_campaign(out, workers=1, **kw)
+    paper, twodof = (o.path for o in first.outcomes)
+    assert (paper / "comparison.png").is_file() and not list(twodof.glob("*.png"))
+    record = (twodof / "run.json").read_bytes()
+    again = run_campaign(out, workers=1, figures="all", **kw)
+    assert {o.status for o in again.outcomes} == {"skipped"}
+    assert (twodof / "run.json").read_bytes() == record  # not flown again
+    assert sorted(p.name for p in twodof.glob("*.png")) == ["comparison.png", "inputs.png"]
+    assert "runs/b747__rudder-doublet__2dof/comparison.png" in (out / "report.md").read_text()
+    assert not [p for p in twodof.iterdir() if p.name.startswith(".")]  # no scratch left
+
+    (twodof / "inputs.png").unlink()
+    assert main(["plot", str(out)]) == 0
+    assert (twodof / "inputs.png").stat().st_size > 1000
+    assert f"wrote {twodof / 'inputs.png'}" in capsys.readouterr().out
+    assert main(["plot", str(out / "designs")]) == 2  # not a flown folder: one line
+    err = capsys.readouterr().err
+    assert "not a flown run's folder" in err and err.count("\n") == 1
 
 
 def test_kill_minus_9_then_resume_keeps_finished_runs(campaign_dir):

@@ -71,7 +71,11 @@ def test_the_delay_is_the_targets_in_its_response_and_its_frequency_response(tmp
     y = target_response(own, p, roles, DT, ("theta_deg",))["theta_deg"]
     no_delay = target_response(own, np.vstack([p[3:], np.zeros((3, 4))]), roles, DT,
                                ("theta_deg",))["theta_deg"]
-    np.testing.assert_array_equal(y[3:], no_delay[:-3])  # exactly 3 samples later
+    # exactly 3 samples later: equal to the rounding of the blocked response (whose blocks
+    # fall 3 samples apart in the two), where a sample's shift moves it by ~1e-2 of its peak
+    peak = np.abs(no_delay).max()
+    np.testing.assert_allclose(y[3:], no_delay[:-3], rtol=0, atol=1e-12 * peak)
+    assert np.abs(y[2:-1] - no_delay[:-3]).max() > 1e-4 * peak  # 2 samples would not pass
     omega = grid()
     h = analytic_target(own, "pitch", omega)
     h0 = analytic_target(load_target(_jetstar_with(tmp_path, 0.0)), "pitch", omega)

@@ -20,7 +20,7 @@ from .controllers import FEEDBACKS, FEEDFORWARDS, PAPER, check_configuration
 from .flightspec import RATE_HZ
 from .names import CAMPAIGN_SCENARIOS as DEFAULT_SCENARIOS
 from .names import CAMPAIGN_TARGETS as DEFAULT_TARGETS
-from .names import DEFAULT_ENGINE, DEFAULT_PILOT_FILTER
+from .names import DEFAULT_ENGINE, DEFAULT_FIGURES, DEFAULT_PILOT_FILTER, FIGURE_SETS
 from .runs import RunOutcome, RunSpec, collect_metrics, ensure_design, make_executor, run_all
 from .studies import Study, StudyContext, run_studies, shared_flight, write_csv
 from .studies.conditions import ConditionStudy, grid
@@ -110,12 +110,14 @@ def run_campaign(out_dir: Path, workers: int = 2, scheduler: str | None = None,
                  feedbacks: Sequence[str] = DEFAULT_FEEDBACKS,
                  pilot_filter: str = DEFAULT_PILOT_FILTER,
                  rate_hz: float = RATE_HZ,
-                 engine: str = DEFAULT_ENGINE) -> CampaignResult:
+                 engine: str = DEFAULT_ENGINE,
+                 figures: str = DEFAULT_FIGURES) -> CampaignResult:
     """The main job: design at the nominal condition (cached), fly every run (each target ×
     scenario with every feedforward × feedback named), the ``studies`` (default: the fidelity
     sweeps of every target), table, report; every run behind the pilot filter
     ``pilot_filter``, at the loop rate ``rate_hz`` (the design made for it); the runs'
-    commands computed by ``engine`` (``names.ENGINES``; the studies fly the Python one)."""
+    commands computed by ``engine`` (``names.ENGINES``; the studies fly the Python one);
+    ``figures``: which runs and fidelity sweeps draw their own figures (``names.FIGURE_SETS``)."""
     from .plots.flight import plot_flight
     from .report import write_report
 
@@ -123,6 +125,7 @@ def run_campaign(out_dir: Path, workers: int = 2, scheduler: str | None = None,
     configs = [(ff, fb) for ff in feedforwards for fb in feedbacks]
     for ff, fb in configs:
         check_configuration(ff, fb, pilot_filter)
+    figured = figured_configs(configs, figures)
     _check_shortened(duration_s, scenarios, studies)
     if engine != DEFAULT_ENGINE:  # no compiler: one line now, not a failure in every run
         from .export.compiler import require_compiler
@@ -140,9 +143,10 @@ def run_campaign(out_dir: Path, workers: int = 2, scheduler: str | None = None,
                                     preload=("ifs_testbed.flight", "ifs_testbed.plots.flight"))
     try:
         outcomes = run_all(specs, out_dir, executor, retry_failed=retry_failed,
-                           progress=progress, figures=plot_flight)
+                           progress=progress, figures=plot_flight,
+                           drawn=lambda spec: (spec.feedforward, spec.feedback) in figured)
         ctx = StudyContext(out_dir, executor, design_path, targets, scenarios, duration_s,
-                           progress, configs, shared)
+                           progress, configs, shared, figured)
         sections = run_studies(ctx, studies.selected(shortened=duration_s is not None))
     finally:
         close()
@@ -151,6 +155,17 @@ def run_campaign(out_dir: Path, workers: int = 2, scheduler: str | None = None,
     records = [o.record | {"run_id": o.spec.run_id} for o in outcomes]
     report = write_report(out_dir, design_path, records, metrics, extra_sections=sections)
     return CampaignResult(out_dir, design_path, outcomes, metrics, report)
+
+
+def figured_configs(configs: Sequence[tuple[str, str]],
+                    figures: str) -> tuple[tuple[str, str], ...]:
+    """The configurations whose runs draw their own figures under ``--figures`` ``figures``
+    (``names.FIGURE_SETS``): the report's are the first configuration's."""
+    from .errors import IfsError
+
+    if figures not in FIGURE_SETS:
+        raise IfsError(f"--figures {figures}: choose one of {', '.join(FIGURE_SETS)}")
+    return {"all": tuple(configs), "report": tuple(configs[:1]), "none": ()}[figures]
 
 
 def _design_figures(design_path: Path) -> None:

@@ -16,7 +16,7 @@ from collections.abc import Collection
 from .errors import IfsError
 
 COMMAND_MODULES = ("trim", "linearize", "design", "targets", "fly", "campaign", "fidelity",
-                   "montecarlo", "export")
+                   "montecarlo", "export", "plot")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -219,16 +219,53 @@ def write_outputs(result: FlightResult, out_dir: Path,
     this module draws nothing) into an existing folder."""
     import json
 
+    from .csvtable import write_csv_table
+
     out_dir.mkdir(parents=True, exist_ok=True)
-    csv = out_dir / "timeseries.csv"
-    result.history.to_csv(csv, index=False, float_format="%.9g")
+    csv = write_csv_table(result.history, out_dir / "timeseries.csv", float_format="%.9g")
     mj = out_dir / "metrics.json"
     mj.write_text(json.dumps(summary(result), indent=2, default=json_default))
     written = [csv, mj]
     if figures is not None:
         written += figures(result.history, result.metrics, out_dir,
-                           title=f"{result.target}\n{result.scenario}")
+                           title=_title(result.target, result.scenario))
     return written
+
+
+def _title(target: str, scenario: str) -> str:
+    return f"{target}\n{scenario}"
+
+
+def draw_figures(run_dir: str | Path, figures: Figures) -> list[Path]:
+    """Draw a flown run's figures from its ``timeseries.csv`` and ``metrics.json`` (a run the
+    campaign flew without them, ``ifs-testbed plot``). Each appears whole or not at all: drawn
+    in a scratch folder beside, then renamed into ``run_dir``."""
+    import json
+    import shutil
+    import tempfile
+
+    import pandas as pd
+
+    from .errors import IfsError
+
+    run_dir = Path(run_dir)
+    try:
+        history = pd.read_csv(run_dir / "timeseries.csv")
+        flown = json.loads((run_dir / "metrics.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise IfsError(f"{run_dir}: not a flown run's folder ({exc}); give a folder that "
+                       "fly or campaign wrote (timeseries.csv and metrics.json)") from None
+    scratch = Path(tempfile.mkdtemp(prefix=".figures-", dir=run_dir))
+    try:
+        drawn = figures(history, flown, scratch, title=_title(flown["target"],
+                                                              flown["scenario"]))
+        placed = []
+        for path in drawn:
+            placed.append(run_dir / Path(path).name)
+            Path(path).replace(placed[-1])
+        return placed
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def json_default(x):

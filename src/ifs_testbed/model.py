@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from .discrete import lifted_response
 from .errors import TargetFileError
 
 PILOT_FILTER_TAU = 0.03
@@ -127,9 +128,9 @@ def _foh_outputs(sys: ct.StateSpace, u: np.ndarray, dt: float,
     """``sys`` from rest driven by the samples ``u`` (rows) joined linearly between samples
     (``control.sample_system``, FOH): each of ``outputs`` that ``sys`` has."""
     sysd = ct.sample_system(sys, dt, method="foh")
-    y = np.atleast_2d(ct.forced_response(sysd, T=np.arange(len(u)) * dt, U=u.T).outputs)
+    y = lifted_response(sysd, u)
     labels = list(sys.output_labels)
-    return {name: y[labels.index(name)] for name in outputs if name in labels}
+    return {name: y[:, labels.index(name)] for name in outputs if name in labels}
 
 
 def with_actuators(axis: ct.StateSpace, lags_s: Mapping[str, float]) -> ct.StateSpace:

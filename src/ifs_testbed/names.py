@@ -36,6 +36,16 @@ ENGINES = {
 """What computes the commands every sample (``--engine``, issue 26)."""
 DEFAULT_ENGINE = "python"
 
+FIGURE_SETS = {
+    "report": "the figures the report shows: each run and fidelity sweep of the first "
+              "configuration flown (by default the paper's, lmi + none)",
+    "all": "the figures of every run and every fidelity sweep",
+    "none": "no run or fidelity figures: the tables and the report's text only",
+}
+"""Which figures the campaign draws (``campaign --figures``, issue 27: a run figure costs about
+three flights). Any run's can be drawn later with ``ifs-testbed plot``."""
+DEFAULT_FIGURES = "report"
+
 RENAMED_OPTIONS = {"--inverse": "--feedforward", "--inverses": "--feedforwards",
                    "--controller": "--feedback", "--controllers": "--feedbacks"}
 """Spellings of earlier versions, refused in one line that names the new one (cli.py)."""

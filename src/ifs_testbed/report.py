@@ -188,15 +188,25 @@ def write_report(out_dir: Path, design_path: Path, records: Sequence[dict[str, A
     lines += list(extra_sections)
 
     lines += ["## Comparison figures", ""]
+    unfigured = 0
     for r in records:
         if r.get("status") != "done":
             continue
         run_dir = out_dir / "runs" / r["run_id"]
+        pngs = sorted(run_dir.glob("*.png"))
+        if not pngs:
+            unfigured += 1
+            continue
         spec = r["spec"]
         cfg = _config(spec.get("feedforward", PAPER[0]), spec.get("feedback", PAPER[1]))
         lines += [f"### {spec['target']} × {spec['scenario']} ({cfg})", ""]
-        for png in sorted(run_dir.glob("*.png")):
-            lines += [f"![{png.stem}]({os.path.relpath(png, out_dir)})", ""]
+        lines += [line for png in pngs
+                  for line in (f"![{png.stem}]({os.path.relpath(png, out_dir)})", "")]
+    if unfigured:
+        lines += [f"{unfigured} flown runs have no figures here (`campaign --figures report`, "
+                  "the default, draws the first configuration's); the metrics above cover "
+                  "them all. Draw any run's with `ifs-testbed plot DIR/runs/<run_id>`, or "
+                  "every run's with `campaign --figures all`.", ""]
 
     lines += ["## Provenance of each run", "",
               "File hashes (SHA-256, first 12 hex digits) of every input a run depends on.", ""]

@@ -237,16 +237,20 @@ def make_executor(
 
 def run_all(specs: Iterable[RunSpec], out_dir: Path, executor: Executor,
             retry_failed: bool = False, progress: bool = True,
-            figures: Callable | None = None) -> list[RunOutcome]:
+            figures: Callable | None = None,
+            drawn: Callable[[RunSpec], bool] | None = None) -> list[RunOutcome]:
     """Run every spec not already done with the same inputs; return one outcome per spec.
     ``figures``: each run's figure writer (e.g. ``plots.flight.plot_flight``; None: no
-    figures), a module-level function so that it pickles to the workers."""
+    figures), a module-level function so that it pickles to the workers; ``drawn``: which
+    runs get them (None: every run). A kept run that should have figures and has none gets
+    them drawn from its files, without flying again."""
     runs_dir = out_dir / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     # scratch folders of a campaign that was killed hold no finished result: drop them
     shutil.rmtree(out_dir / ".partial", ignore_errors=True)
     outcomes: dict[RunSpec, RunOutcome] = {}
     pending: dict[Future, RunSpec] = {}
+    redraws: dict[Future, RunSpec] = {}
     specs = list(specs)
     versions = key_versions()  # looked up once per batch (about 10 ms)
     if len({s.run_id for s in specs}) != len(specs):
@@ -264,11 +268,14 @@ def run_all(specs: Iterable[RunSpec], out_dir: Path, executor: Executor,
             continue
         key = run_key(spec, hashes, versions)
         old = read_record(dest)
+        wanted = figures if figures is not None and (drawn is None or drawn(spec)) else None
         if old and old.get("key") == key and (old.get("status") == "done" or not retry_failed):
             outcomes[spec] = RunOutcome(spec, "skipped", dest, old.get("error"), record=old)
+            if wanted is not None and old.get("status") == "done" and not any(dest.glob("*.png")):
+                redraws[executor.submit(execute_figures, str(dest), wanted)] = spec
             continue
         fut = executor.submit(execute_run, spec.to_dict(), str(runs_dir), key, hashes,
-                              figures)
+                              wanted)
         pending[fut] = spec
 
     slots = executor_slots(executor)
@@ -290,7 +297,19 @@ def run_all(specs: Iterable[RunSpec], out_dir: Path, executor: Executor,
                                 refresh=True)
     finally:
         bar.close()
+    for fut, spec in redraws.items():
+        try:
+            fut.result()
+        except Exception as exc:  # the run stays done; its figures are only missing
+            print(f"warning: {spec.run_id}: its figures were not drawn: {exc}", file=sys.stderr)
     return [outcomes[s] for s in specs]
+
+
+def execute_figures(run_dir: str, figures: Callable) -> list[str]:
+    """Worker side: draw a kept run's figures from its files (``flight.draw_figures``)."""
+    from .flight import draw_figures
+
+    return [str(p) for p in draw_figures(run_dir, figures)]
 
 
 def executor_slots(executor: Executor) -> int | None:

@@ -9,7 +9,13 @@ from pathlib import Path
 from ..condition import GRID_ALTITUDE_M, GRID_TAS_MPS, PAPER_CONDITIONS
 from ..controllers import PAPER
 from ..errors import IfsError
-from ..names import CAMPAIGN_SCENARIOS, CAMPAIGN_TARGETS, TURBULENCE_LEVELS
+from ..names import (
+    CAMPAIGN_SCENARIOS,
+    CAMPAIGN_TARGETS,
+    DEFAULT_FIGURES,
+    FIGURE_SETS,
+    TURBULENCE_LEVELS,
+)
 from .common import add_configuration_args, add_engine_arg, add_gust_response_arg
 
 
@@ -34,6 +40,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--retry-failed", action="store_true",
                    help="fly again the runs that failed last time with the same inputs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--figures", choices=list(FIGURE_SETS), default=DEFAULT_FIGURES,
+                   help="which runs and fidelity sweeps draw their own figures: "
+                        + "; ".join(f"{k}: {v}" for k, v in FIGURE_SETS.items())
+                        + f" (default {DEFAULT_FIGURES}; any later: ifs-testbed plot)")
     g = p.add_argument_group("studies beyond the paper (issue 8), added to the report")
     g.add_argument("--studies", action="store_true",
                    help="run the gust study and the off-nominal sweep with their defaults")
@@ -80,7 +90,7 @@ def _run(args: argparse.Namespace) -> int:
                           progress=not args.no_progress, studies=studies,
                           feedforwards=args.feedforwards, feedbacks=args.feedbacks,
                           pilot_filter=args.pilot_filter, rate_hz=args.rate_hz,
-                          engine=args.engine)
+                          engine=args.engine, figures=args.figures)
     m = result.metrics
     print(f"report: {result.report}")
     reused = sum(o.status == "skipped" for o in result.outcomes)

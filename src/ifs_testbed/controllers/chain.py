@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ..discrete import lifted_response
 from ..signals import COMMANDS, LAT_COMMANDS, LON_COMMANDS
 
 
@@ -78,45 +79,10 @@ class ModelMatchingController:
         """The same outputs as :meth:`simulate`, computed ``block`` samples at a time.
 
         The chain takes nothing from the host (feedforward only, Fig. 2), so for a scripted run
-        its whole output can be computed before the flight. Lifting: with ``x_b`` the state at
-        the start of block b and ``U_b`` its ``block`` input rows,
-        ``x_{b+1} = A^L x_b + R U_b`` and ``Y_b = O x_b + T U_b`` (O = [C; CA; ...], T the
-        block-Toeplitz matrix of D, CB, CAB, ...), so the work is one small recursion over the
-        blocks and two matrix products. Agrees with :meth:`simulate` to rounding (a test).
+        its whole output can be computed before the flight (``discrete.lifted_response``).
+        Agrees with :meth:`simulate` to rounding (a test).
         """
-        pilot = np.atleast_2d(np.asarray(pilot, dtype=float))
-        s = self.system
-        A, B, Cm, D = s.A, s.B, s.C, s.D
-        n, m, p = s.nstates, s.ninputs, s.noutputs
-        N = len(pilot)
-        L = max(1, min(block, N))
-        nb = -(-N // L)
-        U = np.zeros((nb * L, m))
-        U[:N] = pilot
-        Ub = U.reshape(nb, L * m)  # row b: u_{bL}, ..., u_{bL+L-1}
-        Obs = np.empty((L * p, n))
-        Ak = np.eye(n)
-        markov = [D]  # D, CB, CAB, CA²B, ...
-        for j in range(L):
-            Obs[j * p : (j + 1) * p] = Cm @ Ak
-            if j + 1 < L:
-                markov.append(Cm @ Ak @ B)
-            Ak = A @ Ak
-        AL = Ak
-        lag = np.arange(L)[:, None] - np.arange(L)[None, :]  # j - i
-        T4 = np.where((lag >= 0)[:, :, None, None], np.stack(markov)[np.maximum(lag, 0)], 0.0)
-        T = T4.transpose(0, 2, 1, 3).reshape(L * p, L * m)
-        R = np.empty((n, L * m))
-        Ak = np.eye(n)
-        for i in range(L - 1, -1, -1):
-            R[:, i * m : (i + 1) * m] = Ak @ B
-            Ak = A @ Ak
-        X = np.empty((nb, n))
-        x = np.zeros(n)
-        for b in range(nb):
-            X[b] = x
-            x = AL @ x + R @ Ub[b]
-        Y = (X @ Obs.T + Ub @ T.T).reshape(nb * L, p)[:N]
+        Y = lifted_response(self.system, pilot, block)
         nc = len(COMMANDS)
         return Y[:, :nc], Y[:, nc:]
 

@@ -50,6 +50,13 @@ class StudyContext:
     flight: Mapping[str, Any] = field(default_factory=dict)
     """The FlightSpec settings every run of the studies shares (``pilot_filter``, ``rate_hz``;
     empty: the defaults, the paper's filter at 50 Hz)."""
+    figured: Sequence[tuple[str, str]] | None = None
+    """The configurations whose runs get their own figures (None: every one; the campaign's
+    ``--figures``, ``names.FIGURE_SETS``)."""
+
+    def draws(self, configuration: tuple[str, str]) -> bool:
+        """Whether the runs of ``configuration`` get their own figures."""
+        return self.figured is None or tuple(configuration) in self.figured
 
 
 class Study(Protocol):

@@ -67,14 +67,28 @@ def fidelity(target, configuration: tuple[str, str] = PAPER, design=None,
                             fly_sweeps(target, configuration, design, condition, axes, out,
                                        flight=flight))
     if out is not None and plots:
-        from ..plots.fidelity import plot_mismatch
-
-        for axis in axes:
-            if "mismatch" in doc[axis]:
-                plot_mismatch(doc[axis], out / f"fidelity-{axis}.png",
-                              title=f"{target.key}: {axis} mismatch (host/model), "
-                                    f"{' + '.join(configuration)}")
+        draw_mismatch(doc, out, target.key, configuration, axes)
     return doc
+
+
+def draw_mismatch(doc: Mapping[str, Any], out_dir: Path, target_key: str,
+                  configuration: tuple[str, str], axes: Sequence[str] = tuple(FIDELITY_AXES),
+                  missing_only: bool = False) -> list[Path]:
+    """The mismatch Bode figure ``fidelity-<axis>.png`` of each judged axis of a fidelity.json
+    ``doc``, each whole or not at all (``missing_only``: only those not yet drawn)."""
+    from ..atomic import atomic_file
+    from ..plots.fidelity import plot_mismatch
+
+    drawn = []
+    for axis in axes:
+        path = Path(out_dir) / f"fidelity-{axis}.png"
+        if "mismatch" not in (doc.get(axis) or {}) or (missing_only and path.exists()):
+            continue
+        with atomic_file(path) as tmp:
+            plot_mismatch(doc[axis], tmp, title=f"{target_key}: {axis} mismatch (host/model), "
+                                                f"{' + '.join(configuration)}")
+        drawn.append(path)
+    return drawn
 
 
 def fidelity_key(target: str, design_path: str, feedforward: str, feedback: str,
@@ -92,23 +106,29 @@ def fidelity_key(target: str, design_path: str, feedforward: str, feedback: str,
 
 
 def fidelity_job(target: str, design_path: str, feedforward: str, feedback: str,
-                 dest: str, flight: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Worker side: the fidelity.json of one (target, configuration), computed unless kept."""
+                 dest: str, flight: Mapping[str, Any] | None = None,
+                 plots: bool = True) -> dict[str, Any]:
+    """Worker side: the fidelity.json of one (target, configuration), computed unless kept;
+    with ``plots``, its mismatch figures (a kept one's drawn from it if missing)."""
     from ..errors import IfsError
     from ..flight import json_default
+    from ..targets import load_target
 
     key = fidelity_key(target, design_path, feedforward, feedback, flight)
     path = Path(dest) / "fidelity.json"
     try:
         old = json.loads(path.read_text())
         if old.get("key") == key:
+            if plots:
+                draw_mismatch(old, Path(dest), load_target(target).key, (feedforward, feedback),
+                              missing_only=True)
             return old
     except (OSError, ValueError):
         pass
     try:
         with atomic_dir(Path(dest)) as tmp:
             doc = fidelity(target, (feedforward, feedback), design_path, out_dir=tmp,
-                           flight=flight)
+                           flight=flight, plots=plots)
             doc["key"] = key
             (tmp / "fidelity.json").write_text(json.dumps(doc, indent=2, default=json_default))
     except IfsError as exc:
@@ -162,7 +182,8 @@ class FidelityStudy:
                                 for k, v in sorted(ctx.flight.items()))
                 jobs[(t, feedforward, feedback)] = ctx.executor.submit(
                     fidelity_job, t, str(ctx.design_path), feedforward, feedback,
-                    str(ctx.out_dir / "fidelity" / name), dict(ctx.flight))
+                    str(ctx.out_dir / "fidelity" / name), dict(ctx.flight),
+                    ctx.draws((feedforward, feedback)))
         rows: list[dict] = []
         for (t, feedforward, feedback), fut in jobs.items():
             rows += _rows(fut.result(), Path(t).stem, feedforward, feedback)
