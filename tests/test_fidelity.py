@@ -125,6 +125,29 @@ def test_loes_fit_recovers_a_known_roll_system_with_delay():
     assert f.params["tau_e_s"] == pytest.approx(0.1, abs=1e-4)
 
 
+@pytest.mark.parametrize("form_name", sorted(loes.FORMS))
+def test_the_loes_forms_log_derivatives_are_those_of_their_values(form_name):
+    """The fit's analytic Jacobian (issue 27) rests on Form.log_derivatives: checked against a
+    central difference of ln(evaluate) at a point inside each parameter's bounds."""
+    form = loes.FORMS[form_name]
+    rng = np.random.default_rng(len(form_name))
+    lo, hi = np.array(form.lower), np.array(form.upper)
+    x = lo + (hi - lo) * rng.uniform(0.2, 0.8, len(lo))
+    p = dict(zip(form.params, x, strict=True))
+    s = 1j * OM
+    d = form.log_derivatives(p, s)
+    assert "tau_e_s" not in d  # the delay is outside the rational part
+    for name in form.params:
+        if name == "tau_e_s":
+            continue
+        h = 1e-6 * max(abs(p[name]), 1e-3)
+        up, dn = dict(p), dict(p)
+        up[name] += h
+        dn[name] -= h
+        numeric = (np.log(form.evaluate(up, s)) - np.log(form.evaluate(dn, s))) / (2 * h)
+        np.testing.assert_allclose(d[name], numeric, rtol=1e-6, atol=1e-8, err_msg=name)
+
+
 def test_a_warm_started_loes_fit_finds_the_multi_start_fit():
     """Issue 27: the model's and the host's fits start from the target's. From a neighbour's
     fit (another system of the same form) the known system is recovered as from the form's own

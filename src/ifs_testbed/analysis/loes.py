@@ -12,7 +12,9 @@ Forms (s the Laplace variable, τ the equivalent delay τe, K signed):
 
 The fit minimises the cost of the fit against the data, (20/n)·Σ W_γ[(Δ dB)² + 0.01745(Δ deg)²]
 (the same weighting as the cost J, muad.py), over the grid points in 0.3-8 rad/s with γ² ≥ 0.6,
-with scipy.optimize.least_squares from several starts. The simpler form is used unless its fit
+with scipy.optimize.least_squares from several starts, given the residual's analytic Jacobian
+(each factor's logarithm differentiated, :meth:`Form.log_derivatives`; issue 27: the finite
+differences were half of the fits' time). The simpler form is used unless its fit
 cost exceeds ``FORM_COST_MAX``; then the extended form is fitted and kept (the form is chosen on
 the target and reused for the host, so that like is compared with like).
 """
@@ -34,6 +36,36 @@ FORM_COST_MAX = 1.0
 G0 = 9.80665  # m/s², for n/α = V/(g·Tθ2) in CAP
 
 
+Factor = tuple[str, ...]
+"""One factor of a form's rational part: ``("s",)``, s; ``("s+a", a)``, s + a;
+``("s+1/T", T)``, s + 1/T; ``("pair", ζ, ω)``, s² + 2ζωs + ω² (the parameters by name)."""
+
+
+def _factor(f: Factor, p: dict[str, float], s):
+    """The value of factor ``f`` at ``s`` (numbers or ``control.tf('s')``)."""
+    if f[0] == "s":
+        return s
+    if f[0] == "s+a":
+        return s + p[f[1]]
+    if f[0] == "s+1/T":
+        return s + 1.0 / p[f[1]]
+    return s**2 + 2 * p[f[1]] * p[f[2]] * s + p[f[2]] ** 2
+
+
+def _factor_log_derivatives(f: Factor, p: dict[str, float], s: np.ndarray):
+    """(parameter, ∂ ln(factor)/∂parameter) of factor ``f`` at complex ``s``."""
+    if f[0] == "s":
+        return []
+    if f[0] == "s+a":
+        return [(f[1], 1.0 / (s + p[f[1]]))]
+    if f[0] == "s+1/T":
+        T = p[f[1]]
+        return [(f[1], -1.0 / (T * T * (s + 1.0 / T)))]
+    z, w = p[f[1]], p[f[2]]
+    value = s**2 + 2 * z * w * s + w**2
+    return [(f[1], 2 * w * s / value), (f[2], (2 * z * s + 2 * w) / value)]
+
+
 @dataclass(frozen=True)
 class Form:
     name: str
@@ -41,23 +73,28 @@ class Form:
     lower: tuple[float, ...]
     upper: tuple[float, ...]
     starts: tuple[tuple[float, ...], ...]
+    numerator: tuple[Factor, ...]
+    denominator: tuple[Factor, ...]
 
-    def evaluate(self, p: dict[str, float], s: np.ndarray) -> np.ndarray:
-        """The rational part with K = 1 at complex frequencies ``s`` (plain complex algebra)."""
-        def pair(z, w):
-            return s**2 + 2 * z * w * s + w**2
+    def evaluate(self, p: dict[str, float], s):
+        """The rational part with K = 1 at complex frequencies ``s`` (or ``control.tf('s')``)."""
+        num = 1.0
+        for f in self.numerator:
+            num = num * _factor(f, p, s)
+        den = 1.0
+        for f in self.denominator:
+            den = den * _factor(f, p, s)
+        return num / den
 
-        if self.name == "short period":
-            return (s + p["inv_T_theta2_radps"]) / (s * pair(p["zeta_sp"], p["omega_sp_radps"]))
-        if self.name == "short period + phugoid":
-            return ((s + p["inv_T_theta1_radps"]) * (s + p["inv_T_theta2_radps"])
-                    / (pair(p["zeta_p"], p["omega_p_radps"])
-                       * pair(p["zeta_sp"], p["omega_sp_radps"])))
-        if self.name == "roll":
-            return 1.0 / (s * (s + 1.0 / p["T_R_s"]))
-        return (pair(p["zeta_phi"], p["omega_phi_radps"])
-                / ((s + p["inv_T_S_radps"]) * (s + 1.0 / p["T_R_s"])
-                   * pair(p["zeta_d"], p["omega_d_radps"])))
+    def log_derivatives(self, p: dict[str, float], s: np.ndarray) -> dict[str, np.ndarray]:
+        """∂ ln(rational part)/∂parameter at complex ``s``, for each parameter it depends on:
+        the analytic Jacobian of the fit (each factor's logarithm differentiated)."""
+        out: dict[str, np.ndarray] = {}
+        for sign, factors in ((1.0, self.numerator), (-1.0, self.denominator)):
+            for f in factors:
+                for name, d in _factor_log_derivatives(f, p, s):
+                    out[name] = out.get(name, 0.0) + sign * d
+        return out
 
     def rational(self, k: float, p: dict[str, float]) -> ct.TransferFunction:
         """The rational part as a python-control transfer function, gain ``k``."""
@@ -69,22 +106,28 @@ FORMS = {
     "short period": Form(
         "short period", ("inv_T_theta2_radps", "zeta_sp", "omega_sp_radps", "tau_e_s"),
         (0.01, 0.05, 0.1, 0.0), (20.0, 3.0, 20.0, 0.5),
-        tuple((1.0, 0.6, w, 0.02) for w in (0.6, 1.5, 4.0))),
+        tuple((1.0, 0.6, w, 0.02) for w in (0.6, 1.5, 4.0)),
+        (("s+a", "inv_T_theta2_radps"),), (("s",), ("pair", "zeta_sp", "omega_sp_radps"))),
     "short period + phugoid": Form(
         "short period + phugoid",
         ("inv_T_theta2_radps", "zeta_sp", "omega_sp_radps", "tau_e_s", "inv_T_theta1_radps",
          "zeta_p", "omega_p_radps"),
         (0.01, 0.05, 0.3, 0.0, 0.0, 0.0, 0.02), (20.0, 3.0, 20.0, 0.5, 5.0, 1.5, 0.5),
-        tuple((1.0, 0.6, w, 0.02, 0.05, 0.1, 0.15) for w in (0.6, 1.5, 4.0))),
+        tuple((1.0, 0.6, w, 0.02, 0.05, 0.1, 0.15) for w in (0.6, 1.5, 4.0)),
+        (("s+a", "inv_T_theta1_radps"), ("s+a", "inv_T_theta2_radps")),
+        (("pair", "zeta_p", "omega_p_radps"), ("pair", "zeta_sp", "omega_sp_radps"))),
     "roll": Form(
         "roll", ("T_R_s", "tau_e_s"), (0.05, 0.0), (20.0, 0.5),
-        tuple((tr, 0.02) for tr in (0.3, 1.0, 3.0))),
+        tuple((tr, 0.02) for tr in (0.3, 1.0, 3.0)),
+        (), (("s",), ("s+1/T", "T_R_s"))),
     "roll + spiral + Dutch roll": Form(
         "roll + spiral + Dutch roll",
         ("T_R_s", "tau_e_s", "zeta_phi", "omega_phi_radps", "zeta_d", "omega_d_radps",
          "inv_T_S_radps"),
         (0.05, 0.0, -1.0, 0.1, 0.0, 0.1, -0.3), (20.0, 0.5, 1.5, 10.0, 1.5, 10.0, 0.3),
-        tuple((tr, 0.02, 0.1, wd, 0.1, wd, 0.0) for tr in (0.5, 1.5) for wd in (0.5, 1.0, 2.0))),
+        tuple((tr, 0.02, 0.1, wd, 0.1, wd, 0.0) for tr in (0.5, 1.5) for wd in (0.5, 1.0, 2.0)),
+        (("pair", "zeta_phi", "omega_phi_radps"),),
+        (("s+a", "inv_T_S_radps"), ("s+1/T", "T_R_s"), ("pair", "zeta_d", "omega_d_radps"))),
 }
 SIMPLE = {"pitch": "short period", "roll": "roll"}
 EXTENDED = {"pitch": "short period + phugoid", "roll": "roll + spiral + Dutch roll"}
@@ -136,6 +179,8 @@ def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
                          f"{2 * npar} needed for the '{form_name}' fit")
     sw = np.sqrt(wt)
     s = 1j * w
+    gain_scale = sw * 20.0 / np.log(10.0)  # the residual's rows: dB, then weighted degrees
+    phase_scale = sw * np.sqrt(0.01745) * 180.0 / np.pi
 
     def model(x, sign):
         p = dict(zip(form.params, x[1:], strict=True))
@@ -146,6 +191,16 @@ def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
         return np.concatenate([sw * 20 * np.log10(np.abs(r)),
                                sw * np.sqrt(0.01745) * np.degrees(np.angle(r))])
 
+    def jac(x, sign):
+        """∂resid/∂x: the residual is (Re, Im) of ln(model/h), scaled; ∂ln(model)/∂log K = 1,
+        ∂/∂τe = −s, the rest the form's (Form.log_derivatives)."""
+        p = dict(zip(form.params, x[1:], strict=True))
+        d = form.log_derivatives(p, s)
+        d["tau_e_s"] = -s
+        cols = [np.ones_like(s), *(d.get(name, np.zeros_like(s)) for name in form.params)]
+        D = np.stack(cols, axis=1)
+        return np.vstack([gain_scale[:, None] * D.real, phase_scale[:, None] * D.imag])
+
     best = None
     for sign in (1.0, -1.0):
         for x0 in form.starts if starts is None else starts:
@@ -154,8 +209,8 @@ def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
             start = np.array([float(np.log(np.median(g0))), *x0])
             lo = np.array([-50.0, *form.lower])
             hi = np.array([50.0, *form.upper])
-            r = least_squares(resid, np.clip(start, lo, hi), bounds=(lo, hi), args=(sign,),
-                              x_scale="jac")
+            r = least_squares(resid, np.clip(start, lo, hi), jac=jac, bounds=(lo, hi),
+                              args=(sign,), x_scale="jac")
             c = 20.0 / len(w) * float(np.sum(r.fun**2))
             if best is None or c < best[0]:
                 best = (c, r.x, sign)
