@@ -22,3 +22,22 @@ def no_minor_labels(axes: Iterable) -> None:
 
     for ax in axes:
         ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+def drawn_minor_grid(ax, lo: float, hi: float, **style) -> None:
+    """The minor grid of a logarithmic x axis over [lo, hi] as one line collection, without
+    minor ticks: matplotlib builds a full tick object (two marks, two labels) for each of the
+    ~40 minor ticks of a four-decade axis, half of a multi-panel Bode figure's cost (issue 27).
+    The major grid and tick labels are matplotlib's; ``style``: the grid lines' (lw, alpha)."""
+    import numpy as np
+    from matplotlib.collections import LineCollection
+    from matplotlib.ticker import NullLocator
+
+    ax.xaxis.set_minor_locator(NullLocator())
+    decades = np.arange(np.floor(np.log10(lo)), np.ceil(np.log10(hi)) + 1)
+    x = (np.arange(2, 10)[None, :] * 10.0 ** decades[:, None]).ravel()
+    x = x[(x >= lo) & (x <= hi)]
+    segments = [((xi, 0.0), (xi, 1.0)) for xi in x]
+    ax.add_collection(LineCollection(segments, transform=ax.get_xaxis_transform(),
+                                     colors=style.pop("color", "0.8"), zorder=0.5, **style),
+                      autolim=False)

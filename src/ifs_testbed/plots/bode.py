@@ -17,7 +17,7 @@ import numpy as np
 
 from ..atomic import atomic_file
 from ..synthesis import verify
-from . import no_minor_labels
+from . import drawn_minor_grid
 
 W_RANGE = (1e-2, 1e2)
 
@@ -52,19 +52,24 @@ def plot_q_bode(G: ct.StateSpace, Gbar: ct.StateSpace, path: Path | str, title: 
                 ag.semilogx(wd, _db(HQd[:, i, j]), "r--", lw=0.9, label="Q at 50 Hz")
                 ap.semilogx(wd, np.degrees(np.unwrap(np.angle(HQd[:, i, j]))), "r--", lw=0.9)
             ag.set_title(f"Q{i + 1}{j + 1}: {outs[i]} ← ref {outs[j]};  "
-                         f"G{i + 1}{j + 1}: {outs[i]} ← {ins[j]}", fontsize=7)
+                         f"G{i + 1}{j + 1}: {outs[i]} ← {ins[j]}", fontsize=7,
+                         y=1.0)  # placed, not measured against the ticks: a third of the cost
             ag.set_ylabel("gain (dB)", fontsize=7)
             ap.set_ylabel("phase (deg)", fontsize=7)
             for ax in (ag, ap):
-                ax.grid(True, which="both", lw=0.3)
+                ax.grid(True, which="major", lw=0.3)
+                drawn_minor_grid(ax, *W_RANGE, lw=0.3)
                 ax.tick_params(labelsize=7)
                 ax.axvspan(W_RANGE[0], 2.0, color="0.92", zorder=0)
-    no_minor_labels(axes.ravel())
     for j in range(m):
         axes[-1, j].set_xlabel("ω (rad/s)", fontsize=8)
     axes[0, 0].legend(fontsize=7, loc="lower left")
     fig.suptitle(title or "Q = G·Ḡ", fontsize=10)
-    fig.tight_layout()
+    # margins in inches, not measured from the drawn text: tight_layout drew every tick label
+    # of the 18 panels to measure them, half the cost of the figure (issue 27)
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(left=0.62 / width, right=1 - 0.45 / width, bottom=0.45 / height,
+                        top=1 - 0.62 / height, wspace=0.3, hspace=0.3)
     try:
         with atomic_file(path) as tmp:
             fig.savefig(tmp, dpi=90)
