@@ -1,6 +1,6 @@
 """Campaign wall time with one and with two local workers, and the main job against its floor.
 
-Usage: python benchmarks/bench_campaign.py [--duration SECONDS] [--floor-only]
+Usage: python benchmarks/bench_campaign.py [--duration SECONDS] [--floor-only] [--cold]
 
 The design is made once (outside the timing) and copied into each fresh campaign folder's cache,
 so both timings cover the same work: flying every scenario × every target.
@@ -67,16 +67,28 @@ def _bare_share(seconds: float) -> float:
     return bare(trim(NOMINAL), DT_JSBSIM, round(seconds / DT_JSBSIM))
 
 
-def floor(workers: int = 2) -> None:
-    """The main job (design cached) against the bare stepping of its own flights, same workers."""
+def _timed_main_job(out: Path, workers: int) -> float:
+    t0 = time.perf_counter()
+    run_campaign(out, workers=workers, progress=False)
+    return time.perf_counter() - t0
+
+
+def floor(workers: int = 2, cold: bool = False) -> None:
+    """The main job against the bare stepping of its own flights, same workers, one run: with
+    the design cached (the design and its Bode figures, as a second campaign finds them) and,
+    with ``cold``, from an empty folder (the design made inside the timing)."""
     from concurrent.futures import ProcessPoolExecutor
 
+    from ifs_testbed.campaign import _design_figures
+
+    walls = {}
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp)
-        ensure_design(NOMINAL, out / "designs")
-        t0 = time.perf_counter()
-        run_campaign(out, workers=workers, progress=False)
-        wall = time.perf_counter() - t0
+        if cold:
+            walls["cold, design included"] = _timed_main_job(Path(tmp) / "cold", workers)
+        out = Path(tmp) / "warm"
+        design_path, _ = ensure_design(NOMINAL, out / "designs")
+        _design_figures(design_path)
+        walls["design cached"] = _timed_main_job(out, workers)
         sim = simulated_seconds(out)
     job_mib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     with ProcessPoolExecutor(workers) as pool:
@@ -84,12 +96,14 @@ def floor(workers: int = 2) -> None:
         t0 = time.perf_counter()
         list(pool.map(_bare_share, [sim / workers] * workers))
         bare_wall = time.perf_counter() - t0
-    print(f"main job (every configuration + fidelity, design cached, {workers} workers): "
-          f"{wall:.1f} s for {sim:.0f} s of simulated flight")
-    print(f"bare JSBSim stepping of the same {sim:.0f} s at the loop's rate on {workers} "
-          f"workers: {bare_wall:.1f} s")
-    print(f"ratio main job / floor: {wall / bare_wall:.2f}x (issue 27 goal <= 3x); "
-          f"largest child process {job_mib:.0f} MiB")
+    print(f"bare JSBSim stepping of the main job's {sim:.0f} s of flight at the loop's rate on "
+          f"{workers} workers: {bare_wall:.1f} s")
+    goals = {"design cached": 3.0, "cold, design included": 5.0}
+    for what, wall in walls.items():
+        print(f"main job (every configuration + fidelity, {what}, {workers} workers): "
+              f"{wall:.1f} s, {wall / bare_wall:.2f}x the floor (issue 27 goal <= "
+              f"{goals[what]:g}x)")
+    print(f"largest child process {job_mib:.0f} MiB")
 
 
 def main() -> None:
@@ -97,8 +111,10 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=None, help="shorten every run (s)")
     parser.add_argument("--floor-only", action="store_true",
                         help="only the main job against its stepping floor")
+    parser.add_argument("--cold", action="store_true",
+                        help="also the main job from an empty folder, design included")
     args = parser.parse_args()
-    floor()
+    floor(cold=args.cold)
     if args.floor_only:
         return
     with tempfile.TemporaryDirectory() as cache:
