@@ -2,6 +2,7 @@
 NRMSE statistics and drivers.
 
 Usage: python benchmarks/bench_montecarlo.py [--runs 40] [--seed 1] [--duration S]
+           [--targets ...] [--scenarios ...] [--feedbacks ...] [--kill-after S]
        python benchmarks/bench_montecarlo.py --oat [--target b747] [--scenario elevator-doublet]
 
 Each configuration starts a ``distributed.LocalCluster`` of 1 or 2 single-threaded worker
@@ -40,7 +41,23 @@ def _warm() -> int:
     return 0
 
 
-def timed(design_dir: Path, workers: int, runs: int, seed: int, duration_s: float | None):
+def _kill_one_worker(client) -> str:
+    """SIGKILL one worker process of ``client``'s cluster (its nanny starts another)."""
+    import os
+    import signal
+
+    address, pid = sorted(client.run(os.getpid).items())[0]
+    os.kill(pid, signal.SIGKILL)
+    return f"{address} (pid {pid})"
+
+
+def timed(design_dir: Path, workers: int, runs: int, seed: int, duration_s: float | None,
+          kill_after_s: float | None = None, **study):
+    """The study on a fresh cluster of ``workers``; ``kill_after_s``: SIGKILL one worker that
+    many seconds in (issue 27: nothing may be lost); ``study``: run_montecarlo's targets,
+    scenarios, configs."""
+    import threading
+
     import distributed
 
     with tempfile.TemporaryDirectory() as tmp, distributed.LocalCluster(
@@ -49,10 +66,22 @@ def timed(design_dir: Path, workers: int, runs: int, seed: int, duration_s: floa
         out = Path(tmp)
         shutil.copytree(design_dir, out / "designs" / design_dir.name)
         client.run(_warm)
+        killed: list[str] = []
+        timer = (threading.Timer(kill_after_s, lambda: killed.append(_kill_one_worker(client)))
+                 if kill_after_s is not None else None)
         t0 = time.perf_counter()
+        if timer is not None:
+            timer.start()
         res = run_montecarlo(out, runs, seed, executor=client.get_executor(),
-                             duration_s=duration_s, progress=False)
+                             duration_s=duration_s, progress=False, **study)
         wall = time.perf_counter() - t0
+        if timer is not None:
+            timer.cancel()
+            alive = len(client.scheduler_info()["workers"])
+            done = sum(o.record.get("status") == "done" for o in res.outcomes)
+            print(f"killed {killed[0] if killed else 'nothing (the study ended first)'} "
+                  f"{kill_after_s:g} s in; workers alive at the end: {alive}; flights done: "
+                  f"{done} of {len(res.outcomes)}, failed: {len(res.failed)}")
         flight_s = [o.record.get("wall_s", 0.0) for o in res.outcomes]
         rss = max(o.record.get("peak_rss_mib", 0.0) for o in res.outcomes)
         sim_s = sum(o.record["summary"]["info"]["host_time_s"] for o in res.outcomes
@@ -104,14 +133,28 @@ def main() -> None:
     parser.add_argument("--oat", action="store_true", help="one parameter at a time instead")
     parser.add_argument("--target", default="b747")
     parser.add_argument("--scenario", default="elevator-doublet")
+    parser.add_argument("--targets", nargs="+", default=None,
+                        help="the study's targets (default: both)")
+    parser.add_argument("--scenarios", nargs="+", default=None,
+                        help="the study's scenarios (default: both doublets)")
+    parser.add_argument("--feedbacks", nargs="+", default=None,
+                        help="the paper's feedforward with these feedbacks (default: every one)")
+    parser.add_argument("--kill-after", type=float, default=None, metavar="S",
+                        help="SIGKILL one worker S seconds into the 2-worker study")
     args = parser.parse_args()
     if args.oat:
         one_at_a_time(args.target, args.scenario)
         return
+    study = {k: v for k, v in (("targets", args.targets), ("scenarios", args.scenarios),
+                               ("configs", args.feedbacks and [("lmi", fb)
+                                                               for fb in args.feedbacks]))
+             if v}
     with tempfile.TemporaryDirectory() as cache:
         design_path, _ = ensure_design(NOMINAL, Path(cache))
-        r1, one, f1, rss1, sim = timed(design_path.parent, 1, args.runs, args.seed, args.duration)
-        r2, two, f2, rss2, _ = timed(design_path.parent, 2, args.runs, args.seed, args.duration)
+        r1, one, f1, rss1, sim = timed(design_path.parent, 1, args.runs, args.seed, args.duration,
+                                       **study)
+        r2, two, f2, rss2, _ = timed(design_path.parent, 2, args.runs, args.seed, args.duration,
+                                     args.kill_after, **study)
     n = len(r1.outcomes)
     bare = bare_jsbsim_s(sim)
     print(f"{args.runs} hosts x {n // args.runs} flights = {n} flights, "

@@ -27,6 +27,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..signals import DEG_PER_RAD
 from .frequency_response import BAND_RADPS, FrequencyResponse
 from .muad import COHERENCE_MIN, coherence_weight
 
@@ -180,7 +181,7 @@ def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
     sw = np.sqrt(wt)
     s = 1j * w
     gain_scale = sw * 20.0 / np.log(10.0)  # the residual's rows: dB, then weighted degrees
-    phase_scale = sw * np.sqrt(0.01745) * 180.0 / np.pi
+    phase_scale = sw * np.sqrt(0.01745) * DEG_PER_RAD
 
     def model(x, sign):
         p = dict(zip(form.params, x[1:], strict=True))
