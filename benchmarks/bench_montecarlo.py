@@ -104,6 +104,35 @@ def bare_jsbsim_s(sim_s: float) -> float:
     return (time.perf_counter() - t0) * sim_s / (n * DT_JSBSIM)
 
 
+def _bare_steps(n: int) -> float:
+    from ifs_testbed.flightspec import DT_JSBSIM
+    from ifs_testbed.host import Host
+    from ifs_testbed.trim import trim
+
+    run = Host.at_trim(trim(NOMINAL), dt=DT_JSBSIM).fdm.run
+    t0 = time.perf_counter()
+    for _ in range(n):
+        run()
+    return time.perf_counter() - t0
+
+
+def parallel_ceiling(seconds: float = 600.0) -> float:
+    """What 2 processes give over 1 on this machine: bare JSBSim stepping of ``seconds`` of
+    flight in one process, then in two at once, throughput ratio (2.0 on two free cores)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ifs_testbed.flightspec import DT_JSBSIM
+
+    n = round(seconds / DT_JSBSIM)
+    with ProcessPoolExecutor(2) as pool:
+        list(pool.map(_bare_steps, [100, 100]))  # imports and trim outside the timing
+        one = pool.submit(_bare_steps, n).result()
+        t0 = time.perf_counter()
+        list(pool.map(_bare_steps, [n, n]))
+        both = time.perf_counter() - t0
+    return 2 * one / both
+
+
 def one_at_a_time(target: str, scenario: str) -> None:
     from ifs_testbed import dispersion
     from ifs_testbed.errors import IfsError
@@ -164,7 +193,9 @@ def main() -> None:
     for w, wall, fl, rss, r in ((1, one, f1, rss1, r1), (2, two, f2, rss2, r2)):
         print(f"{w:<10}{wall:>9.1f}{60 * n / wall:>13.1f}{60 * args.runs / wall:>11.1f}"
               f"{sum(fl) / len(fl):>15.3f}{rss:>14.0f}{len(r.failed):>8}")
-    print(f"throughput ratio 2 workers / 1 worker: {one / two:.2f}x")
+    print(f"throughput ratio 2 workers / 1 worker: {one / two:.2f}x (issue 27 goal >= 1.8x); "
+          f"bare JSBSim stepping in 2 processes against 1, measured now: "
+          f"{parallel_ceiling():.2f}x (the machine's own ceiling)")
     print(f"bare JSBSim stepping of the same {sim:.0f} s: {bare:.1f} s "
           f"(the 1-worker study costs {one / bare:.1f}x that)")
     same = r1.table.drop(columns=["error"]).equals(r2.table.drop(columns=["error"]))
