@@ -67,6 +67,14 @@ def test_coherence_weight_at_its_documented_points():
     assert muad.coherence_weight(1.0) == pytest.approx(1.00, abs=5e-3)
 
 
+def _synthetic_entry(points: int = 60) -> dict:
+    """A fidelity.json axis entry over the band (0.3–8 rad/s), for the figure tests."""
+    w = np.logspace(np.log10(0.3), np.log10(8.0), points)
+    return {"mismatch": {"omega_radps": w.tolist(), "gain_db": np.sin(w).tolist(),
+                         "phase_deg": (-5.0 * w).tolist(), "coherence": [0.9] * len(w)},
+            "muad": {"inside": True}, "cost_J": 12.0}
+
+
 def test_the_mismatch_figure_labels_the_decades_of_omega_only():
     """The log ω axis over the band (0.3–8 rad/s, about 1.4 decades): matplotlib would label
     the minor ticks too, and those overlap ("3×10⁻¹4×10⁻¹…")."""
@@ -74,11 +82,7 @@ def test_the_mismatch_figure_labels_the_decades_of_omega_only():
 
     from ifs_testbed.plots.fidelity import mismatch_figure
 
-    w = np.logspace(np.log10(0.3), np.log10(8.0), 60)
-    entry = {"mismatch": {"omega_radps": w.tolist(), "gain_db": np.sin(w).tolist(),
-                          "phase_deg": (-5.0 * w).tolist(), "coherence": [0.9] * len(w)},
-             "muad": {"inside": True}, "cost_J": 12.0}
-    fig = mismatch_figure(entry, "synthetic")
+    fig = mismatch_figure(_synthetic_entry(), "synthetic")
     try:
         fig.canvas.draw()
         for ax in fig.axes:
@@ -347,3 +351,40 @@ def test_the_command_gives_a_one_line_error_for_an_unknown_axis(tmp_path, capsys
     assert rc == 2 and "\n" not in err
     assert err == "ifs-testbed fidelity: error: unknown axis 'bogus'; axes: pitch, roll, yaw"
     assert not (tmp_path / "f").exists()
+
+
+def test_the_mismatch_figures_are_drawn_where_asked_and_missing_ones_later(tmp_path):
+    """Issue 27: a fidelity set draws its figures only where the campaign's --figures asks; a
+    kept set asked later gets the missing ones from its fidelity.json, flying nothing."""
+    from concurrent.futures import Future
+
+    from ifs_testbed.studies import StudyContext
+    from ifs_testbed.studies.fidelity import FidelityStudy, draw_mismatch
+
+    doc = {"pitch": _synthetic_entry(40), "roll": {"error": "not flown"}}
+    png = tmp_path / "fidelity-pitch.png"
+    assert draw_mismatch(doc, tmp_path, "b747", ("lmi", "none")) == [png]
+    before = png.read_bytes()
+    assert draw_mismatch(doc, tmp_path, "b747", ("lmi", "none"), missing_only=True) == []
+    assert png.read_bytes() == before
+    png.unlink()
+    assert draw_mismatch(doc, tmp_path, "b747", ("lmi", "none"), missing_only=True)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no scratch left
+
+    class Recorder:  # an executor that records what the study submits
+        def __init__(self) -> None:
+            self.calls: list = []
+
+        def submit(self, fn, *args):
+            self.calls.append(args)
+            done: Future = Future()
+            done.set_result({"error": "not flown here"})
+            return done
+
+    recorder = Recorder()
+    ctx = StudyContext(tmp_path, recorder, tmp_path / "design.json", ["b747"], [],
+                       configs=[("lmi", "none"), ("exact", "2dof")],
+                       figured=(("lmi", "none"),))
+    FidelityStudy().run(ctx)
+    assert [(a[2], a[3], a[-1]) for a in recorder.calls] == [("lmi", "none", True),
+                                                              ("exact", "2dof", False)]

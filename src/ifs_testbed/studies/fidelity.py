@@ -118,13 +118,13 @@ def fidelity_job(target: str, design_path: str, feedforward: str, feedback: str,
     path = Path(dest) / "fidelity.json"
     try:
         old = json.loads(path.read_text())
-        if old.get("key") == key:
-            if plots:
-                draw_mismatch(old, Path(dest), load_target(target).key, (feedforward, feedback),
-                              missing_only=True)
-            return old
     except (OSError, ValueError):
-        pass
+        old = None
+    if isinstance(old, dict) and old.get("key") == key:
+        if plots:  # asked for now, maybe not when it was computed: drawn from it, not flown
+            draw_mismatch(old, Path(dest), load_target(target).key, (feedforward, feedback),
+                          missing_only=True)
+        return old
     try:
         with atomic_dir(Path(dest)) as tmp:
             doc = fidelity(target, (feedforward, feedback), design_path, out_dir=tmp,
