@@ -276,6 +276,29 @@ def memory(d, config) -> None:
     print(f"   peak memory of this process (max RSS): {peak_mb:.0f} MB")
 
 
+def inverse_rounding_floor(d, history) -> float:
+    """The rounding the LMI inverse Ḡ amplifies, relative to each command's peak: one rounding
+    error (eps) in every model output y_i, through Ḡ's largest gain over the discrete band,
+    max_j eps·Σ_i max_ω|Ḡ_ji|·max|y_i| / max|cmd_j − trim|. Any two double-precision
+    evaluations whose model outputs differ by a rounding differ this much in their commands,
+    whatever the realization (Ḡ ≈ G⁻¹ has a large high-frequency gain)."""
+    from ifs_testbed.synthesis import verify
+
+    omega = np.logspace(-2, np.log10(0.999 * np.pi / float(d.dt)), 400)
+    worst = 0.0
+    for axis in ("longitudinal", "lateral"):
+        inverse = d.axis(axis).inverse_discrete
+        gain = np.abs(verify.freqresp(inverse, omega)).max(axis=0)  # outputs × inputs
+        y = [np.abs(history[f"model_{i.removesuffix('_ref')}"]).max()
+             for i in inverse.input_labels]
+        for j, out in enumerate(inverse.output_labels):
+            cmd = history[f"cmd_{out.removesuffix('_c')}"]
+            peak = float(np.abs(cmd - cmd.iloc[0]).max())
+            if peak > 1e-9:  # a command the manoeuvre moves
+                worst = max(worst, np.finfo(float).eps * float(gain[j] @ y) / peak)
+    return worst
+
+
 def bit_comparison(d, tp, targets, scenarios) -> None:
     """0. Every campaign flight of every configuration: the C fed the logged inputs against the
     logged commands, the Python controller against itself (lifted vs stepped chain), and the
@@ -291,7 +314,8 @@ def bit_comparison(d, tp, targets, scenarios) -> None:
     limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
     print("0. bit comparison, max |difference| / the column's peak")
     print(f"{'target':8s} {'config':14s} {'scenario':17s} {'C vs logged':>12s} "
-          f"{'Python self':>12s} {'model':>9s} {'flight c/py':>12s} {'beyond 1e-9':>12s}")
+          f"{'Python self':>12s} {'Ḡ floor':>9s} {'model':>9s} {'flight c/py':>12s} "
+          f"{'beyond 1e-9':>12s}")
     for name in targets:
         target = load_target(name)
         for ff, fb in ((a, b) for a in controllers.FEEDFORWARDS for b in controllers.FEEDBACKS):
@@ -311,9 +335,12 @@ def bit_comparison(d, tp, targets, scenarios) -> None:
                     peak, diff = np.nanmax(np.abs(ref)), np.nanmax(np.abs(c[col].to_numpy() - ref))
                     moved = max(moved, diff / peak) if peak > 1e-3 else moved
                     beyond = max(beyond, diff - 1e-9 * peak)
+                floor = (f"{inverse_rounding_floor(d, py):9.1e}" if ff == "lmi"
+                         else f"{'–':>9s}")
                 print(f"{name:8s} {ff + ' + ' + fb:14s} {scenario:17s} "
                       f"{max(dev[x] for x in cols[:5]):12.1e} {max(spread.values()):12.1e} "
-                      f"{max(dev[x] for x in cols[5:]):9.1e} {moved:12.1e} {beyond:12.1e}")
+                      f"{floor} {max(dev[x] for x in cols[5:]):9.1e} {moved:12.1e} "
+                      f"{beyond:12.1e}")
 
 
 def main() -> None:
