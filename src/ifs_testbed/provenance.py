@@ -46,6 +46,14 @@ def library_versions(names: tuple[str, ...] = LIBRARIES) -> dict[str, str]:
     return {name: package_version(name) for name in names}
 
 
+@lru_cache(maxsize=1)
+def _recorded_versions() -> tuple[tuple[str, str], ...]:
+    """The versions :func:`provenance` records, read once per process: the metadata reads cost
+    10 ms and every run records them (issue 27). The cache keys read theirs afresh
+    (:func:`key_versions`, once per batch)."""
+    return tuple(library_versions().items())
+
+
 def key_versions() -> dict[str, str]:
     """The versions that go into the run and design cache keys (:data:`KEY_LIBRARIES`): after an
     upgrade of any of them, cached runs and designs are redone instead of reused."""
@@ -55,4 +63,4 @@ def key_versions() -> dict[str, str]:
 def provenance() -> dict[str, object]:
     """Version, commit, Python, platform and library versions of this process."""
     return {"ifs_testbed": __version__, "commit": git_commit(), "python": platform.python_version(),
-            "platform": platform.platform(), "libraries": library_versions()}
+            "platform": platform.platform(), "libraries": dict(_recorded_versions())}
