@@ -143,6 +143,43 @@ def _fly(spec: FlightSpec, design, host_root: Path | None, chain_evaluation: str
     return result
 
 
+def exported_configuration(target, design, feedforward: str, feedback: str, condition=None,
+                           pilot_filter: str | None = None, rate_hz: float | None = None):
+    """A configuration built as :func:`fly` builds it (target and design loaded and checked,
+    host trimmed at ``condition``), taken apart for ``ifs-testbed export``
+    (``export.contract.exported_controller``); ``design`` is a loaded design or a path."""
+    import hashlib
+    import json
+    from types import SimpleNamespace
+
+    from . import controllers, paths
+    from .export.contract import exported_controller
+    from .host import MODEL, aircraft_sha256
+    from .names import DEFAULT_PILOT_FILTER
+    from .saturation import actuator_limits
+    from .signals import DT
+
+    condition = condition or NOMINAL
+    pilot_filter = pilot_filter or DEFAULT_PILOT_FILTER
+    target = _as_target(target)
+    d = _as_design(design, 1.0 / rate_hz if rate_hz else DT)
+    sha = aircraft_sha256()
+    check_design_aircraft(d, sha)
+    dt = 1.0 / rate_hz if rate_hz else d.dt
+    check_design_rate(d, SimpleNamespace(dt=dt, rate_hz=1.0 / dt))
+    tp = _trimmed(condition, sha)
+    flight_ctl = controllers.build(target, d, feedforward, feedback, host_alpha0_rad=tp.alpha_rad,
+                                   pilot_filter=pilot_filter, dt=dt)
+    limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
+    design_bytes = (Path(design).read_bytes() if isinstance(design, (str, Path))
+                    else json.dumps(d.to_dict(), sort_keys=True, default=str).encode())
+    meta = {"target": target.name, "target_sha256": getattr(target, "sha256", ""),
+            "feedforward": feedforward, "feedback": feedback, "pilot_filter": pilot_filter,
+            "condition": condition.to_dict(), "aircraft_sha256": sha,
+            "design_sha256": hashlib.sha256(design_bytes).hexdigest()}
+    return exported_controller(flight_ctl, tp, limits, meta)
+
+
 def _host_root(host_overrides: tuple[tuple[str, float], ...]):
     """The aircraft root of a perturbed host for the flight's lifetime, or None (nominal)."""
     if not host_overrides:

@@ -29,16 +29,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from ..atomic import atomic_dir
-    from ..export.configuration import for_configuration
     from ..export.write import write_export
+    from ..flight import exported_configuration
 
     check_out(args.out, "manifest.json", "export", "the exported controller")
     if not args.design.is_file():
         raise IfsError(f"--design {args.design}: no such file")
     if not (args.rate_hz > 0):
         raise IfsError(f"--rate-hz {args.rate_hz}: give a positive loop rate")
-    ec = for_configuration(args.target, args.design, args.feedforward, args.feedback,
-                           condition_from_args(args), args.pilot_filter, args.rate_hz)
+    ec = exported_configuration(args.target, args.design, args.feedforward, args.feedback,
+                                condition_from_args(args), args.pilot_filter, args.rate_hz)
     with atomic_dir(args.out) as tmp:
         written = write_export(ec, tmp, with_fmu=not args.no_fmu)
     print(f"{ec.meta['target']}: {args.feedforward} + {args.feedback}, {len(ec.inputs)} inputs, "

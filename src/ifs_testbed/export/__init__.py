@@ -6,8 +6,9 @@ One job per module: :mod:`.contract` takes a built
 (:class:`~.contract.ExportedController`); :mod:`.codegen` writes the C from it; :mod:`.fmu`
 the FMU around the same C; :mod:`.compiler` finds the system
 compiler and builds shared libraries; :mod:`.engine` loads the compiled step through ctypes and
-flies it as the loop's sampled law; :mod:`.replay` is the bit comparison; :mod:`.configuration`
-builds a configuration as a flight would; :mod:`.write` is what ``ifs-testbed export`` writes.
+flies it as the loop's sampled law; :mod:`.replay` is the bit comparison; :mod:`.write` is what
+``ifs-testbed export`` writes. A configuration is built for export as a flight builds it by
+``flight.exported_configuration``: the data flow runs flight → export, never back.
 
 This module imports nothing heavy (the command line reads :data:`ENGINES` from names.py).
 """
