@@ -2,7 +2,7 @@
 NRMSE statistics and drivers.
 
 Usage: python benchmarks/bench_montecarlo.py [--runs 40] [--seed 1] [--duration S]
-           [--targets ...] [--scenarios ...] [--feedbacks ...] [--kill-after S]
+           [--targets ...] [--scenarios ...] [--feedbacks ...] [--kill-after S] [--two-only]
        python benchmarks/bench_montecarlo.py --oat [--target b747] [--scenario elevator-doublet]
 
 Each configuration starts a ``distributed.LocalCluster`` of 1 or 2 single-threaded worker
@@ -170,6 +170,9 @@ def main() -> None:
                         help="the paper's feedforward with these feedbacks (default: every one)")
     parser.add_argument("--kill-after", type=float, default=None, metavar="S",
                         help="SIGKILL one worker S seconds into the 2-worker study")
+    parser.add_argument("--two-only", action="store_true",
+                        help="only the 2-worker study, in a fresh process (its wall time, the "
+                             "workers' peak memory, what a kill loses)")
     args = parser.parse_args()
     if args.oat:
         one_at_a_time(args.target, args.scenario)
@@ -180,6 +183,13 @@ def main() -> None:
              if v}
     with tempfile.TemporaryDirectory() as cache:
         design_path, _ = ensure_design(NOMINAL, Path(cache))
+        if args.two_only:
+            r2, two, _, rss2, _ = timed(design_path.parent, 2, args.runs, args.seed,
+                                        args.duration, args.kill_after, **study)
+            peaks = sorted({round(o.record.get("peak_rss_mib", 0.0)) for o in r2.outcomes})
+            print(f"2 workers, {len(r2.outcomes)} flights: {two:.1f} s, peak RSS per worker "
+                  f"{rss2:.0f} MiB (the runs' peaks: {peaks}), failed {len(r2.failed)}")
+            return
         r1, one, f1, rss1, sim = timed(design_path.parent, 1, args.runs, args.seed, args.duration,
                                        **study)
         r2, two, f2, rss2, _ = timed(design_path.parent, 2, args.runs, args.seed, args.duration,
