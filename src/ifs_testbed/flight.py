@@ -110,23 +110,11 @@ def fly(spec: FlightSpec, design=None, *, chain_evaluation: str = "lifted") -> F
 
 def _fly(spec: FlightSpec, design, host_root: Path | None, chain_evaluation: str) -> FlightResult:
     """Load and check the inputs, trim the host, build the controller, fly the loop."""
-    from . import controllers
-    from .host import aircraft_sha256
-
     t0 = time.perf_counter()
     target, scenario = _as_target(spec.target), _as_scenario(spec.scenario)
-    design = _as_design(design, spec.dt)
     scenario.check_roles(target.input_roles, f"target '{target.name}'")
-    aircraft_sha = aircraft_sha256()
-    check_design_aircraft(design, aircraft_sha)
-    check_design_rate(design, spec)
-    tp = (_trimmed(spec.condition, aircraft_sha) if host_root is None
-          else _trim_perturbed(spec.condition, host_root))
-    flight_ctl = controllers.build(target, design, spec.feedforward, spec.feedback,
-                                   host_alpha0_rad=tp.alpha_rad, pilot_filter=spec.pilot_filter,
-                                   dt=spec.dt, gust_response=spec.gust_response,
-                                   gust_rotary=spec.gust_rotary)
     loaded = spec.replace(target=target, scenario=scenario)
+    design, tp, flight_ctl = _controller(loaded, design, host_root)
     if spec.engine != DEFAULT_ENGINE:  # the exported C flies (issue 26)
         from .export.engine import compiled_controller
 
@@ -143,39 +131,51 @@ def _fly(spec: FlightSpec, design, host_root: Path | None, chain_evaluation: str
     return result
 
 
+def _controller(spec: FlightSpec, design, host_root: Path | None):
+    """The design loaded and checked against the host's aircraft and the loop's rate, the host
+    trimmed (the perturbed one in ``host_root``), the configuration's controller built:
+    (design, trim, controller). ``spec.target`` is loaded."""
+    from . import controllers
+    from .host import aircraft_sha256
+
+    design = _as_design(design, spec.dt)
+    aircraft_sha = aircraft_sha256()
+    check_design_aircraft(design, aircraft_sha)
+    check_design_rate(design, spec)
+    tp = (_trimmed(spec.condition, aircraft_sha) if host_root is None
+          else _trim_perturbed(spec.condition, host_root))
+    flight_ctl = controllers.build(spec.target, design, spec.feedforward, spec.feedback,
+                                   host_alpha0_rad=tp.alpha_rad, pilot_filter=spec.pilot_filter,
+                                   dt=spec.dt, gust_response=spec.gust_response,
+                                   gust_rotary=spec.gust_rotary)
+    return design, tp, flight_ctl
+
+
 def exported_configuration(target, design, feedforward: str, feedback: str, condition=None,
                            pilot_filter: str | None = None, rate_hz: float | None = None):
-    """A configuration built as :func:`fly` builds it (target and design loaded and checked,
-    host trimmed at ``condition``), taken apart for ``ifs-testbed export``
+    """A configuration built as :func:`fly` builds it (:func:`_controller`, at ``condition``;
+    ``rate_hz`` None: the design's rate), taken apart for ``ifs-testbed export``
     (``export.contract.exported_controller``); ``design`` is a loaded design or a path."""
     import hashlib
     import json
-    from types import SimpleNamespace
 
-    from . import controllers, paths
+    from . import paths
     from .export.contract import exported_controller
-    from .host import MODEL, aircraft_sha256
+    from .host import MODEL
     from .names import DEFAULT_PILOT_FILTER
     from .saturation import actuator_limits
     from .signals import DT
 
-    condition = condition or NOMINAL
-    pilot_filter = pilot_filter or DEFAULT_PILOT_FILTER
-    target = _as_target(target)
-    d = _as_design(design, 1.0 / rate_hz if rate_hz else DT)
-    sha = aircraft_sha256()
-    check_design_aircraft(d, sha)
-    dt = 1.0 / rate_hz if rate_hz else d.dt
-    check_design_rate(d, SimpleNamespace(dt=dt, rate_hz=1.0 / dt))
-    tp = _trimmed(condition, sha)
-    flight_ctl = controllers.build(target, d, feedforward, feedback, host_alpha0_rad=tp.alpha_rad,
-                                   pilot_filter=pilot_filter, dt=dt)
+    rate_hz = rate_hz or 1.0 / _as_design(design, DT).dt
+    spec = FlightSpec(_as_target(target), None, condition or NOMINAL, feedforward, feedback,
+                      rate_hz=rate_hz, pilot_filter=pilot_filter or DEFAULT_PILOT_FILTER)
+    d, tp, flight_ctl = _controller(spec, design, None)
     limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
     design_bytes = (Path(design).read_bytes() if isinstance(design, (str, Path))
                     else json.dumps(d.to_dict(), sort_keys=True, default=str).encode())
-    meta = {"target": target.name, "target_sha256": getattr(target, "sha256", ""),
-            "feedforward": feedforward, "feedback": feedback, "pilot_filter": pilot_filter,
-            "condition": condition.to_dict(), "aircraft_sha256": sha,
+    meta = {"target": spec.target.name, "target_sha256": getattr(spec.target, "sha256", ""),
+            "feedforward": feedforward, "feedback": feedback, "pilot_filter": spec.pilot_filter,
+            "condition": spec.condition.to_dict(), "aircraft_sha256": d.aircraft_sha256,
             "design_sha256": hashlib.sha256(design_bytes).hexdigest()}
     return exported_controller(flight_ctl, tp, limits, meta)
 
