@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench_loop import bare  # fdm.run() alone for the same frames
+
 from ifs_testbed.analysis.sensitivity import KEYS, drivers
 from ifs_testbed.condition import NOMINAL
 from ifs_testbed.flightspec import FlightSpec
@@ -89,31 +91,21 @@ def timed(design_dir: Path, workers: int, runs: int, seed: int, duration_s: floa
     return res, wall, flight_s, rss, sim_s
 
 
-def bare_jsbsim_s(sim_s: float) -> float:
-    """Bare ``fdm.run()`` stepping of ``sim_s`` simulated seconds at the loop's frame."""
-    from ifs_testbed.flightspec import DT_JSBSIM
-    from ifs_testbed.host import Host
-    from ifs_testbed.trim import trim
-
-    host = Host.at_trim(trim(NOMINAL), dt=DT_JSBSIM)
-    n = round(min(sim_s, 300.0) / DT_JSBSIM)
-    run = host.fdm.run
-    t0 = time.perf_counter()
-    for _ in range(n):
-        run()
-    return (time.perf_counter() - t0) * sim_s / (n * DT_JSBSIM)
-
-
 def _bare_steps(n: int) -> float:
+    """Seconds of ``n`` bare ``fdm.run()`` frames at the loop's JSBSim step, from the trim."""
     from ifs_testbed.flightspec import DT_JSBSIM
-    from ifs_testbed.host import Host
     from ifs_testbed.trim import trim
 
-    run = Host.at_trim(trim(NOMINAL), dt=DT_JSBSIM).fdm.run
-    t0 = time.perf_counter()
-    for _ in range(n):
-        run()
-    return time.perf_counter() - t0
+    return bare(trim(NOMINAL), DT_JSBSIM, n)
+
+
+def bare_jsbsim_s(sim_s: float) -> float:
+    """Bare ``fdm.run()`` stepping of ``sim_s`` simulated seconds at the loop's frame (at most
+    300 s of it stepped, scaled)."""
+    from ifs_testbed.flightspec import DT_JSBSIM
+
+    n = round(min(sim_s, 300.0) / DT_JSBSIM)
+    return _bare_steps(n) * sim_s / (n * DT_JSBSIM)
 
 
 def parallel_ceiling(seconds: float = 600.0) -> float:

@@ -142,11 +142,11 @@ def run_campaign(out_dir: Path, workers: int = 2, scheduler: str | None = None,
     executor, close = make_executor(workers, scheduler,
                                     preload=("ifs_testbed.flight", "ifs_testbed.plots.flight"))
     try:
-        outcomes = run_all(specs, out_dir, executor, retry_failed=retry_failed,
-                           progress=progress, figures=plot_flight,
-                           drawn=lambda spec: (spec.feedforward, spec.feedback) in figured)
         ctx = StudyContext(out_dir, executor, design_path, targets, scenarios, duration_s,
                            progress, configs, shared, figured)
+        outcomes = run_all(specs, out_dir, executor, retry_failed=retry_failed,
+                           progress=progress, figures=plot_flight,
+                           drawn=lambda spec: ctx.draws((spec.feedforward, spec.feedback)))
         sections = run_studies(ctx, studies.selected(shortened=duration_s is not None))
     finally:
         close()
