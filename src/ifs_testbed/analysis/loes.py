@@ -188,9 +188,9 @@ def fit_form(resp: FrequencyResponse, form_name: str, band=BAND_RADPS,
         return sign * np.exp(x[0]) * form.evaluate(p, s) * np.exp(-p["tau_e_s"] * s)
 
     def resid(x, sign):
+        """Weighted dB, then weighted degrees, of model/h: the scaled (Re, Im) of ln(model/h)."""
         r = model(x, sign) / h
-        return np.concatenate([sw * 20 * np.log10(np.abs(r)),
-                               sw * np.sqrt(0.01745) * np.degrees(np.angle(r))])
+        return np.concatenate([gain_scale * np.log(np.abs(r)), phase_scale * np.angle(r)])
 
     def jac(x, sign):
         """∂resid/∂x: the residual is (Re, Im) of ln(model/h), scaled; ∂ln(model)/∂log K = 1,
