@@ -155,9 +155,8 @@ def test_no_pilot_input_holds_trim(nominal_design):
     r = flight.fly(FlightSpec("b747", "turn", duration_s=20.0, pilot=False), nominal_design)
     h = r.history
     model = h.filter(like="model_")
-    derived = ["model_alpha_deg", "model_gamma_deg"]  # trim + deviation − trim: roundoff only
-    assert model.drop(columns=derived).abs().max().max() == 0.0
-    assert model[derived].abs().max().max() <= 1e-12
+    assert model.abs().max().max() == 0.0  # α, γ too: an unexcited axis is exactly 0
+    assert all(v["nrmse"] is None for v in r.metrics["variables"].values())
     assert h["host_u"].abs().max() < 0.05 and h["host_theta_deg"].abs().max() < 0.05
 
 

@@ -54,7 +54,8 @@ def test_the_minimal_orders_come_from_the_structure(plants, name):
     u responds to elevator after one), lateral 1st with a direct term; the paper's 3rd order
     needs none, so its chain is the one flown before issue 24."""
     target = load_target(name)
-    assert exact.minimal_filter(target, plants) == PilotFilter(exact.MINIMAL_TAU_S, (2, 1))
+    assert exact.minimal_filter(target, plants) == PilotFilter(
+        exact.MINIMAL_TAU_S, (2, 1), exact.MINIMAL_ROLE_TAU_S)
     lat = exact.exact_axis(target.lateral, plants.lateral, LAT_MATCHED, LAT_COMMANDS, "lateral",
                            PilotFilter(0.01, (2, 1)))
     assert np.abs(lat.reference.D[:2]).max() > 0  # u_ref = Γz + Wη + D_p·p
@@ -81,6 +82,24 @@ def test_the_minimal_filter_is_exact_and_near_the_target(plants, name):
         assert 0.0 < delay_t <= goal_s and gain_t < 0.3, (axis, delay_t, gain_t)
         paper_t, _ = _flown_vs(plants, target, axis, PAPER_FILTER, "target")
         assert paper_t >= 0.095, (axis, paper_t)
+
+
+def test_each_role_has_its_own_time_constant():
+    """The power lever's τ (``role_tau_s``) apart from the stick's: each input's block has its
+    own pole, the exosystem's resonance check sees both, a bad one is refused in one line."""
+    pilot = PilotFilter(0.001, (2, 1), (("throttle", 0.01),))
+    assert pilot.tau("elevator") == 0.001 and pilot.tau("throttle") == 0.01
+    block = pilot.block(["elevator", "throttle"], "longitudinal")
+    assert block.nstates == 4
+    poles = np.sort(np.linalg.eigvals(np.asarray(block.A)).real)
+    assert np.allclose(poles, [-1000.0, -1000.0, -100.0, -100.0], rtol=1e-6)
+    dc = np.asarray(block.C) @ np.linalg.solve(-np.asarray(block.A), np.asarray(block.B))
+    assert np.allclose(dc, np.eye(2))  # unit gain on each input, no cross-coupling
+    assert pilot.describe()["role_tau_s"] == {"throttle": 0.01}
+    assert "role_tau_s" not in PAPER_FILTER.describe()  # the paper's filter records as before
+    with pytest.raises(IfsError, match="time constant of throttle -1") as err:
+        PilotFilter(0.001, (2, 1), (("throttle", -1.0),))
+    assert "\n" not in str(err.value)
 
 
 def test_the_lmi_feedforward_keeps_the_papers_filter():
@@ -116,18 +135,20 @@ def test_the_target_response_is_the_continuous_target_on_the_joined_input():
 
 
 @pytest.mark.slow
-def test_the_best_configuration_flies_the_target_within_one_percent(session_design):
-    """Nonlinear JSBSim, B747 elevator doublet, exact + 2dof + minimal filter: u, w, θ within
+@pytest.mark.parametrize("name", ["b747", "jetstar"])
+def test_the_best_configuration_flies_the_target_within_one_percent(session_design, name):
+    """Nonlinear JSBSim, elevator doublet, exact + 2dof + minimal filter: u, w, θ within
     1 % NRMSE of the target's own response (the issue's goals: θ, w ≤ 1 %, u ≤ 2 %), no
     saturation, every actuator within 70 % of its rate limit; the paper's filter on the same
     configuration is measurably further from the target."""
-    best = fly(FlightSpec("b747", "elevator-doublet", feedforward="exact", feedback="2dof",
+    best = fly(FlightSpec(name, "elevator-doublet", feedforward="exact", feedback="2dof",
                           pilot_filter="minimal"), session_design)
-    paper = fly(FlightSpec("b747", "elevator-doublet", feedforward="exact", feedback="2dof"),
+    paper = fly(FlightSpec(name, "elevator-doublet", feedforward="exact", feedback="2dof"),
                 session_design)
     v, vp = best.metrics["variables"], paper.metrics["variables"]
     assert best.info["pilot"] == {"tau_s": exact.MINIMAL_TAU_S, "order_longitudinal": 2,
-                                  "order_lateral": 1}
+                                  "order_lateral": 1,
+                                  "role_tau_s": dict(exact.MINIMAL_ROLE_TAU_S)}
     for var, goal in (("u", 0.02), ("w", 0.01), ("theta_deg", 0.01)):
         assert v[var]["nrmse_target"] <= goal, (var, v[var]["nrmse_target"])
         assert v[var]["nrmse_target"] < vp[var]["nrmse_target"], var

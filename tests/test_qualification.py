@@ -65,7 +65,7 @@ def test_the_tolerances_are_the_regulations():
                       "target_theta_deg": np.where(t >= 1.0, t - 1.0, 0.0),
                       "host_theta_deg": np.where(t >= 1.2, t - 1.2, 0.0)})
     row = Q.transport_delay(h, "elevator", "theta_deg")[0]
-    assert row["host"] == pytest.approx(0.2, abs=DT / 2) and not row["pass"]
+    assert row["host_value"] == pytest.approx(0.2, abs=DT / 2) and not row["pass"]
 
 
 @pytest.mark.slow
@@ -78,6 +78,8 @@ def test_the_study_passes_the_best_configuration_and_says_what_the_papers_fails(
                      progress=False, feedforwards=(ff,), feedbacks=(fb,), pilot_filter=pf,
                      studies=Studies(fidelity=False, qualification=True))
         table = pd.read_csv(out / "qualification.csv")
+        assert set(table["target"]) == {"b747"}  # the aircraft, not a test's value
+        assert {"host_value", "target_value"} <= set(table.columns)
         assert set(table["entry"]) == {"2.c.9", "2.c.10", "2.d.2", "2.d.7", "transport delay"}
         failed = set(table.loc[~table["pass"], "entry"])
         report = (out / "report.md").read_text()
@@ -86,5 +88,5 @@ def test_the_study_passes_the_best_configuration_and_says_what_the_papers_fails(
             assert failed == set()
         else:  # every Table A2A entry passes; the filter's ~0.14 s fails our delay test
             assert failed == {"transport delay"}
-            delays = table.loc[table["entry"] == "transport delay", "host"]
+            delays = table.loc[table["entry"] == "transport delay", "host_value"]
             assert (delays > Q.TRANSPORT_DELAY_S).all()

@@ -319,9 +319,12 @@ def _history(t, ctl, model, host_raw, tp, pilot_matrix, cmds,
     cols["host_phi_deg"] = np.degrees(host_raw[:, 4])
     cols["host_dh"] = host_raw[:, 5] - host_raw[0, 5]
     # What the match means for α and γ = θ − α (deviations from the host's trim): the model's
-    # u, w are in the host's body axes (frames.py), so both use the host's trim velocities.
+    # u, w are in the host's body axes (frames.py), so both use the host's trim velocities. The
+    # model's is taken from atan2 of those same velocities, so an axis that the scenario does not
+    # excite gives exactly 0 (not a 1e-16 rounding, whose NRMSE would read 1e13).
     alpha_host = np.arctan2(host_raw[:, 1], host_raw[:, 0]) - tp.alpha_rad
-    alpha_model = np.arctan2(tp.w_mps + cols["model_w"], tp.u_mps + cols["model_u"]) - tp.alpha_rad
+    alpha_model = (np.arctan2(tp.w_mps + cols["model_w"], tp.u_mps + cols["model_u"])
+                   - np.arctan2(tp.w_mps, tp.u_mps))
     cols["model_alpha_deg"] = np.degrees(alpha_model)
     cols["host_alpha_deg"] = np.degrees(alpha_host)
     cols["model_gamma_deg"] = cols["model_theta_deg"] - cols["model_alpha_deg"]

@@ -27,39 +27,53 @@ PILOT_FILTER_ORDER = 3
 @dataclass(frozen=True)
 class PilotFilter:
     """1/(τs+1)^r on each pilot input of an axis: ``orders`` per axis (longitudinal, lateral),
-    one time constant ``tau_s``. :data:`PAPER_FILTER` is the paper's; a shorter one is what the
-    exact feedforward can fly (``synthesis.exact.minimal_filter``, issue 24)."""
+    time constant ``tau_s`` on every input role but those ``role_tau_s`` names, ((role, τ), ...).
+    :data:`PAPER_FILTER` is the paper's; a shorter one is what the exact feedforward can fly
+    (``synthesis.exact.minimal_filter``, issue 24)."""
 
     tau_s: float = PILOT_FILTER_TAU
     orders: tuple[int, int] = (PILOT_FILTER_ORDER, PILOT_FILTER_ORDER)
+    role_tau_s: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.tau_s) and self.tau_s > 0):
-            raise TargetFileError(f"pilot filter time constant {self.tau_s} s: give a positive "
-                                  "one")
+        for what, tau in (("", self.tau_s), *((f" of {r}", t) for r, t in self.role_tau_s)):
+            if not (np.isfinite(tau) and tau > 0):
+                raise TargetFileError(f"pilot filter time constant{what} {tau} s: give a "
+                                      "positive one")
         if any(r not in (1, 2, 3) for r in self.orders):
             raise TargetFileError(f"pilot filter orders {self.orders}: each is 1, 2 or 3")
 
     def order(self, axis: str) -> int:
         return self.orders[0 if axis == "longitudinal" else 1]
 
-    def describe(self) -> dict[str, float | int]:
+    def tau(self, role: str) -> float:
+        """The time constant on the pilot input ``role``, s."""
+        return dict(self.role_tau_s).get(role, self.tau_s)
+
+    def block(self, roles: Sequence[str], axis: str) -> ct.StateSpace:
+        """The continuous filter on an axis's pilot inputs ``roles`` (:func:`pilot_filter`)."""
+        return pilot_filter(roles, [self.tau(r) for r in roles], self.order(axis))
+
+    def describe(self) -> dict[str, float | int | dict[str, float]]:
         return {"tau_s": self.tau_s, "order_longitudinal": self.orders[0],
-                "order_lateral": self.orders[1]}
+                "order_lateral": self.orders[1]} | (
+            {"role_tau_s": dict(self.role_tau_s)} if self.role_tau_s else {})
 
 
 PAPER_FILTER = PilotFilter()
 
 
-def pilot_filter(roles: Sequence[str], tau: float = PILOT_FILTER_TAU,
+def pilot_filter(roles: Sequence[str], tau: float | Sequence[float] = PILOT_FILTER_TAU,
                  order: int = PILOT_FILTER_ORDER) -> ct.StateSpace:
-    """Continuous 1/(τs+1)^order on each input; inputs ``pilot_<role>``, outputs
-    ``filt_<role>``."""
-    den = [1.0]
-    for _ in range(order):
-        den = np.polymul(den, [tau, 1.0])
-    one = ct.tf2ss(ct.tf([1.0], den))
-    blocks = [one] * len(roles)
+    """Continuous 1/(τs+1)^order on each input (``tau`` one for all, or one per role); inputs
+    ``pilot_<role>``, outputs ``filt_<role>``."""
+    taus = np.broadcast_to(np.asarray(tau, dtype=float), (len(roles),))
+    blocks = []
+    for t in taus:
+        den = [1.0]
+        for _ in range(order):
+            den = np.polymul(den, [t, 1.0])
+        blocks.append(ct.tf2ss(ct.tf([1.0], den)))
     f = ct.append(*blocks) if len(blocks) > 1 else blocks[0]
     return ct.ss(
         f.A, f.B, f.C, f.D,

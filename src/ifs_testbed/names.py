@@ -23,7 +23,8 @@ DEFAULT_GUST_RESPONSE = "host"
 PILOT_FILTERS = {
     "paper": "the paper's 1/(0.03s+1)^3 on every pilot input (section III)",
     "minimal": "the shortest the exact feedforward can fly: per axis the lowest order its "
-               "structure allows, 10 ms (docs/exact-inverse.md)",
+               "structure allows, 5 ms on the stick and pedals and 10 ms on the power lever "
+               "(docs/exact-inverse.md)",
 }
 """The pilot filters a flight may ask for (``--pilot-filter``), with their descriptions."""
 DEFAULT_PILOT_FILTER = "paper"

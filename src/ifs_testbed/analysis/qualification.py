@@ -94,8 +94,8 @@ def oscillation(t: np.ndarray, x: np.ndarray) -> Oscillation:
 
 def _row(entry: str, title: str, quantity: str, host: float, target: float, tolerance: str,
          passed: bool) -> dict[str, Any]:
-    return {"entry": entry, "test": title, "quantity": quantity, "host": host,
-            "target": target, "tolerance": tolerance, "pass": bool(passed)}
+    return {"entry": entry, "test": title, "quantity": quantity, "host_value": host,
+            "target_value": target, "tolerance": tolerance, "pass": bool(passed)}
 
 
 def _damping_rows(entry: str, title: str, h: Oscillation, g: Oscillation) -> list[dict]:

@@ -38,8 +38,7 @@ def pilot_filter_for(name: str, target, design) -> PilotFilter:
         return PAPER_FILTER
     from ..synthesis import exact
 
-    # MINIMAL_TAU_S read now, not bound as a default: benchmarks/bench_pilot_filter.py sets it
-    return exact.minimal_filter(target, design.plants, exact.MINIMAL_TAU_S)
+    return exact.minimal_filter(target, design.plants)
 
 
 def _delayed(chain: ct.StateSpace, target) -> ct.StateSpace:

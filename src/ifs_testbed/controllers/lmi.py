@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import control as ct
 
 from ..errors import DesignFileError
-from ..model import PAPER_FILTER, PilotFilter, check_target_axis, pilot_filter, relabel, with_height
+from ..model import PAPER_FILTER, PilotFilter, check_target_axis, relabel, with_height
 from ..signals import DT, LAT_COMMANDS, LAT_MATCHED, LON_COMMANDS, LON_MATCHED
 from .chain import combine
 
@@ -48,7 +48,7 @@ def axis_chain(
     check_target_axis(target_axis, matched, label)
     _check_inverse(inverse_discrete, len(matched), len(commands), dt, label)
     roles = list(target_axis.input_labels)
-    filt = pilot_filter(roles, pilot.tau_s, pilot.order(label))
+    filt = pilot.block(roles, label)
     filt_d = ct.sample_system(filt, dt, method="zoh", name="filter")
     targ = with_height(target_axis)
     model_names = [f"model_{y}" for y in targ.output_labels]
@@ -92,7 +92,7 @@ def continuous_axis_chain(
         inverse, [f"model_{y}" for y in matched], list(commands), "inverse_x", "inverse"
     )
     return ct.interconnect(
-        [pilot_filter(roles, pilot.tau_s, pilot.order(label)), targ_c, inv_c],
+        [pilot.block(roles, label), targ_c, inv_c],
         inplist=[f"pilot_{r}" for r in roles],
         outlist=[*commands, *model_names],
         inputs=[f"pilot_{r}" for r in roles],

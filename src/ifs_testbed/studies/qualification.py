@@ -86,8 +86,8 @@ def report_section(table: pd.DataFrame) -> list[str]:
               "target | tolerance | pass |", "|---|---|---|---|---|---|---|---|---|"]
     for r in table.to_dict("records"):
         lines.append(f"| {r['target']} | {r['feedforward']} + {r['feedback']} | {r['entry']} | "
-                     f"{r['test']} | {r['quantity']} | {_num(r.get('host'))} | "
-                     f"{_num(r.get('target'))} | {r.get('tolerance', '–')} | "
+                     f"{r['test']} | {r['quantity']} | {_num(r.get('host_value'))} | "
+                     f"{_num(r.get('target_value'))} | {r.get('tolerance', '–')} | "
                      f"{'pass' if r['pass'] else 'FAIL'} |")
     lines.append("")
     return lines

@@ -54,17 +54,25 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import PlantError, RegulatorError
-from ..model import PAPER_FILTER, PilotFilter, check_target_axis, pilot_filter, with_height
+from ..model import PAPER_FILTER, PilotFilter, check_target_axis, with_height
 from ..signals import DT
 
 INVERTIBLE_RCOND = 1e-10
 """G is taken as invertible if its Rosenbrock matrix at a generic s has σ_min/σ_max above this."""
 COINCIDE_RTOL = 1e-6
 """An exosystem pole within this relative distance of a zero of G makes (X2) singular."""
-MINIMAL_TAU_S = 0.010
-"""The minimal pilot filter's time constant, s: chosen from the actuator budget
-(``benchmarks/bench_pilot_filter.py``: the smallest τ on its grid whose worst actuator rate
-over the shipped scenarios stays within 70 % of the limit, docs/exact-inverse.md)."""
+MINIMAL_TAU_S = 0.005
+"""The minimal pilot filter's time constant on the stick and pedals (elevator, aileron, rudder),
+s: the smallest of ``benchmarks/bench_pilot_filter.py``'s grid (1-30 ms) that keeps, at 50 and
+100 Hz, every shipped scenario's and sweep's worst actuator rate within 70 % of its limit and the
+host as flown within 0.2 dB of its model over 1-8 rad/s (docs/exact-inverse.md). The second binds:
+the stick's actuator rates fall as τ shrinks (the commands are held over the sample and the
+actuator lags set their rates), but the held command smears the filter's ever faster transient
+(0.18 dB at 5 ms, 0.26 dB at 2.5 ms, 0.32 dB at 1 ms, worst axis)."""
+MINIMAL_ROLE_TAU_S: tuple[tuple[str, float], ...] = (("throttle", 0.010),)
+"""The minimal filter's own time constant on the power lever, s: its step in the climb-descent
+drives the host's power lever to 88 % of its rate limit behind 5 ms (108 % at 100 Hz), 71 %
+behind 7.5 ms, 56 % (61 %) behind 10 ms, the smallest of the grid within the 70 % budget."""
 RESIDUAL_RTOL = 1e-8
 """Relative residual allowed in V M = −Π Gp (X3) before the exact inverse is refused."""
 
@@ -102,7 +110,7 @@ def exosystem(target_axis: ct.StateSpace, label: str = "axis",
     states ``filter_<role>_<k>`` then ``target_<state>``; continuous, no direct term.
     """
     roles = list(target_axis.input_labels)
-    filt = pilot_filter(roles, pilot.tau_s, pilot.order(label))
+    filt = pilot.block(roles, label)
     targ = with_height(target_axis)
     Dt = np.asarray(targ.D, dtype=float)
     nf, nt = filt.nstates, targ.nstates
@@ -273,7 +281,7 @@ def exact_axis(
         )
     exo = exosystem(target_axis, label, pilot)
     return solve_reference(exo, G, matched, commands, label, pilot.order(label), {
-        "pilot filter": np.array([-1.0 / pilot.tau_s]),
+        "pilot filter": np.array([-1.0 / pilot.tau(r) for r in target_axis.input_labels]),
         f"target {label}": np.linalg.eigvals(np.asarray(target_axis.A, dtype=float)),
     })
 
@@ -376,19 +384,23 @@ def equivalent_delay(omega: np.ndarray, phase_deg: np.ndarray) -> float:
     return float(-(w @ ph) / (w @ w))
 
 
-def minimal_filter(target, plants, tau_s: float = MINIMAL_TAU_S) -> PilotFilter:
+def minimal_filter(target, plants, tau_s: float | None = None,
+                   role_tau_s: tuple[tuple[str, float], ...] | None = None) -> PilotFilter:
     """The shortest pilot filter the exact feedforward can fly for (target, plants): per axis the
     lowest order (1, 2 or 3) whose regulator equations (X2)–(X3), with a direct term where the
-    structure allows one, have a solution; time constant ``tau_s`` (issue 24)."""
+    structure allows one, have a solution; time constants ``tau_s`` and ``role_tau_s`` (None:
+    :data:`MINIMAL_TAU_S` and :data:`MINIMAL_ROLE_TAU_S`, read at the call) (issue 24)."""
     from ..signals import LAT_COMMANDS, LAT_MATCHED, LON_COMMANDS, LON_MATCHED
 
+    tau_s = MINIMAL_TAU_S if tau_s is None else tau_s
+    role_tau_s = MINIMAL_ROLE_TAU_S if role_tau_s is None else tuple(role_tau_s)
     orders = []
     for axis, matched, commands in (("longitudinal", LON_MATCHED, LON_COMMANDS),
                                     ("lateral", LAT_MATCHED, LAT_COMMANDS)):
         for order in (1, 2, 3):
             try:
                 exact_axis(getattr(target, axis), getattr(plants, axis), matched, commands, axis,
-                           PilotFilter(tau_s, (order, order)))
+                           PilotFilter(tau_s, (order, order), role_tau_s))
             except RegulatorError:
                 continue
             orders.append(order)
@@ -396,4 +408,4 @@ def minimal_filter(target, plants, tau_s: float = MINIMAL_TAU_S) -> PilotFilter:
         else:
             raise RegulatorError(f"{axis}: no pilot filter of order 1-3 lets the exact "
                                  "feedforward follow this target; use the LMI inverse")
-    return PilotFilter(tau_s, (orders[0], orders[1]))
+    return PilotFilter(tau_s, (orders[0], orders[1]), role_tau_s)
