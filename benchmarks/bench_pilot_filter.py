@@ -73,8 +73,9 @@ def against_target_and_model(G, chain_axis, matched, target_axis, pilot: str, ou
 
 
 def linear_delays(d, target, pilot: PilotFilter | None) -> dict[str, float]:
-    """Pitch and roll delay against the target at the design's rate (by output), and the worst
-    gain against the model over both (``gain_db``); ``pilot`` None: the paper's LMI chain."""
+    """Pitch and roll delay against the target at the design's rate (by output), the worst
+    gain against the model per axis (``gain_db_<output>``) and over both (``gain_db``);
+    ``pilot`` None: the paper's LMI chain."""
     dt = d.dt
     plants = d.plants
     out = {"gain_db": 0.0}
@@ -83,8 +84,9 @@ def linear_delays(d, target, pilot: PilotFilter | None) -> dict[str, float]:
         chain = (axis_chain(ta, d.axis(axis).inverse_discrete, matched, commands, axis, dt)
                  if pilot is None else xc.exact_axis_chain(ta, G, matched, commands, axis, dt,
                                                            pilot))
-        out[y], gain = against_target_and_model(G, chain, matched, ta, role, y, dt)
-        out["gain_db"] = max(out["gain_db"], gain)
+        out[y], out[f"gain_db_{y}"] = against_target_and_model(G, chain, matched, ta, role, y,
+                                                               dt)
+        out["gain_db"] = max(out["gain_db"], out[f"gain_db_{y}"])
     return out
 
 
@@ -184,7 +186,7 @@ def _figure(rows, path: str, rate_budget: float, gain_budget: float) -> None:
     for ax, (y, title) in zip(axes[:2], (("theta_deg", "pitch (θ), stick"),
                                          ("phi_deg", "roll (φ), stick")), strict=True):
         for k, (name, marker) in enumerate(zip(TARGETS, "os", strict=True)):
-            pts = [(r[4]["gain_db"], 1e3 * r[4][y], r[1]) for r in rows
+            pts = [(r[4][f"gain_db_{y}"], 1e3 * r[4][y], r[1]) for r in rows
                    if r[3] == name and r[0] == "stick"]
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker,
                     label=f"{name}, minimal filter")
