@@ -4,7 +4,7 @@ actuator budget, per time constant of the minimal filter.
 For each target, with the minimal orders its structure allows (``synthesis.exact.minimal_filter``:
 longitudinal 2, lateral 1 on the shipped targets), for each τ_f of ``--taus`` on the stick and
 pedals (elevator, aileron, rudder; the power lever's at its shipped value), each τ_f of
-``--throttle-taus`` on the power lever (the stick's at its shipped value), and the paper's filter
+``--throttle-taus`` on the power lever (the stick's as chosen at this rate), and the paper's filter
 for reference:
 
 - the linear added equivalent delay of the host as flown at 50 Hz against the target's own
@@ -20,10 +20,12 @@ for reference:
   chain's exactness: the held command smears the filter's transient, more as τ_f shrinks).
 
 Prints one row per (τ_f, target), and draws into ``--figure`` the stick's delay against the host's
-gain error per axis, and the power lever's worst rate against its τ_f. The minimal filter's time
-constants (``synthesis.exact.MINIMAL_TAU_S`` and ``MINIMAL_ROLE_TAU_S``) are, per group, the
-smallest of the grid that keep every flight's worst rate ≤ ``--rate-budget`` %, reach no limit,
-and keep the host within ``--gain-budget`` dB of its model.
+gain error per axis, and the power lever's worst rate against its τ_f. Per group, it prints the
+smallest τ_f of the grid that keeps every flight's worst rate ≤ ``--rate-budget`` %, reaches no
+limit, and keeps the host within ``--gain-budget`` dB of its model, beside the shipped one: the
+stick's is chosen at the design's rate by ``controllers.exact.minimal_filter_as_flown`` on the
+gain bound alone (this benchmark shows the rates do not bind it), the power lever's is
+``synthesis.exact.MINIMAL_ROLE_TAU_S``.
 
     python benchmarks/bench_pilot_filter.py [--taus 1 2.5 5 ...] [--throttle-taus 5 7.5 10 ...]
         [--figure PATH] [--rate-hz 100]
@@ -133,7 +135,9 @@ def main() -> None:
     args = ap.parse_args()
     d = design(NOMINAL, dt=1.0 / args.rate_hz)
     t0 = time.perf_counter()
-    stick, power = exact.MINIMAL_TAU_S, dict(exact.MINIMAL_ROLE_TAU_S)["throttle"]
+    # the stick's τ as flights at this rate choose it (the same for both shipped targets)
+    stick = xc.minimal_filter_as_flown(load_target(TARGETS[0]), d.plants, d.dt).tau_s
+    power = dict(exact.MINIMAL_ROLE_TAU_S)["throttle"]
     grid = [("paper", None, None),
             *(("stick", tau, power * 1e3) for tau in args.taus),
             *(("throttle", stick * 1e3, tau) for tau in args.throttle_taus)]
@@ -159,7 +163,7 @@ def main() -> None:
             if pilot is None:
                 print(f"{'paper (lmi)':26s} {name:8s} {1e3 * lin['theta_deg']:10.1f} "
                       f"{1e3 * lin['phi_deg']:10.1f}")
-    exact.MINIMAL_TAU_S, exact.MINIMAL_ROLE_TAU_S = stick, (("throttle", power),)
+    exact.MINIMAL_TAU_S, exact.MINIMAL_ROLE_TAU_S = None, (("throttle", power),)
     for group, col, shipped in (("stick", 1, stick), ("throttle", 2, power)):
         taus = sorted({r[col] for r in rows if r[0] == group})
         ok = [t for t in taus if all(r[5] <= args.rate_budget and not r[7]

@@ -54,8 +54,8 @@ def test_the_minimal_orders_come_from_the_structure(plants, name):
     u responds to elevator after one), lateral 1st with a direct term; the paper's 3rd order
     needs none, so its chain is the one flown before issue 24."""
     target = load_target(name)
-    assert exact.minimal_filter(target, plants) == PilotFilter(
-        exact.MINIMAL_TAU_S, (2, 1), exact.MINIMAL_ROLE_TAU_S)
+    assert xc.minimal_filter_as_flown(target, plants, DT) == PilotFilter(
+        0.005, (2, 1), exact.MINIMAL_ROLE_TAU_S)
     lat = exact.exact_axis(target.lateral, plants.lateral, LAT_MATCHED, LAT_COMMANDS, "lateral",
                            PilotFilter(0.01, (2, 1)))
     assert np.abs(lat.reference.D[:2]).max() > 0  # u_ref = Γz + Wη + D_p·p
@@ -74,7 +74,7 @@ def test_the_minimal_filter_is_exact_and_near_the_target(plants, name):
     flown to within the hold (the chain is exact), and the added delay against the raw target is
     within the issue's goals (≤ 35 ms pitch, ≤ 25 ms roll); the paper's filter adds ≥ 95 ms."""
     target = load_target(name)
-    pilot = exact.minimal_filter(target, plants)
+    pilot = xc.minimal_filter_as_flown(target, plants, DT)
     for axis, goal_s in (("longitudinal", 0.035), ("lateral", 0.025)):
         delay_m, gain_m = _flown_vs(plants, target, axis, pilot, "model")
         assert abs(delay_m) < 0.012 and gain_m < 0.2, (axis, delay_m, gain_m)
@@ -146,7 +146,7 @@ def test_the_best_configuration_flies_the_target_within_one_percent(session_desi
     paper = fly(FlightSpec(name, "elevator-doublet", feedforward="exact", feedback="2dof"),
                 session_design)
     v, vp = best.metrics["variables"], paper.metrics["variables"]
-    assert best.info["pilot"] == {"tau_s": exact.MINIMAL_TAU_S, "order_longitudinal": 2,
+    assert best.info["pilot"] == {"tau_s": 0.005, "order_longitudinal": 2,
                                   "order_lateral": 1,
                                   "role_tau_s": dict(exact.MINIMAL_ROLE_TAU_S)}
     for var, goal in (("u", 0.02), ("w", 0.01), ("theta_deg", 0.01)):

@@ -46,7 +46,7 @@ def test_a_design_at_100_hz_is_verified_at_100_hz(design_100):
 def _pitch_delay(design, target, dt: float) -> float:
     """Linear delay of θ per elevator against the raw target, exact + minimal filter, at dt."""
     G = design.longitudinal.plant
-    pilot = exact.minimal_filter(target, design.plants)
+    pilot = exact.minimal_filter(target, design.plants, 0.005)  # one τ at both rates
     chain = xc.exact_axis_chain(target.longitudinal, G, LON_MATCHED, LON_COMMANDS,
                                 "longitudinal", dt, pilot)
     omega = np.linspace(1.0, 8.0, 50)
@@ -65,6 +65,21 @@ def test_100_hz_halves_the_hold(design_100, session_design):
     d50 = _pitch_delay(session_design, target, 0.02)
     d100 = _pitch_delay(design_100[1], target, 0.01)
     assert 0.003 <= d50 - d100 <= 0.008, (d50, d100)
+
+
+def test_the_minimal_filter_is_chosen_at_the_loops_rate(design_100, session_design):
+    """The stick's τ is the shortest of the grid that keeps the host within 0.2 dB of its model
+    as flown at the design's rate: 5 ms at 50 Hz, 1 ms at 100 Hz, where the hold is half; the
+    next shorter grid point at 50 Hz is beyond the bound, and the power lever keeps its 10 ms."""
+    target = load_target("b747")
+    p50 = xc.minimal_filter_as_flown(target, session_design.plants, 0.02)
+    p100 = xc.minimal_filter_as_flown(target, design_100[1].plants, 0.01)
+    assert (p50.tau_s, p100.tau_s) == (0.005, 0.001)
+    assert p50.tau("throttle") == p100.tau("throttle") == 0.010
+    for pilot, d, dt in ((p50, session_design, 0.02), (p100, design_100[1], 0.01)):
+        assert xc.model_gain_error_db(target, d.plants, pilot, dt) <= xc.MODEL_GAIN_DB_MAX
+    shorter = exact.minimal_filter(target, session_design.plants, 0.0025)
+    assert xc.model_gain_error_db(target, session_design.plants, shorter, 0.02) > 0.2
 
 
 def test_the_best_configuration_flies_at_100_hz(design_100, tmp_path, capsys):

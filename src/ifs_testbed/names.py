@@ -23,8 +23,9 @@ DEFAULT_GUST_RESPONSE = "host"
 PILOT_FILTERS = {
     "paper": "the paper's 1/(0.03s+1)^3 on every pilot input (section III)",
     "minimal": "the shortest the exact feedforward can fly: per axis the lowest order its "
-               "structure allows, 5 ms on the stick and pedals and 10 ms on the power lever "
-               "(docs/exact-inverse.md)",
+               "structure allows; on the stick and pedals the shortest time constant that keeps "
+               "the host within 0.2 dB of its model at the loop's rate (5 ms at 50 Hz), 10 ms "
+               "on the power lever (docs/exact-inverse.md)",
 }
 """The pilot filters a flight may ask for (``--pilot-filter``), with their descriptions."""
 DEFAULT_PILOT_FILTER = "paper"

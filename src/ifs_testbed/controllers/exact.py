@@ -14,10 +14,20 @@ import control as ct
 import numpy as np
 import scipy.linalg
 
+from ..errors import RegulatorError
 from ..model import PAPER_FILTER, PilotFilter
 from ..signals import DT, LAT_COMMANDS, LAT_MATCHED, LON_COMMANDS, LON_MATCHED
+from ..synthesis import exact as sx
 from ..synthesis.exact import exact_axis
 from .chain import combine
+
+STICK_TAU_GRID_S = (0.001, 0.0025, 0.005, 0.0075, 0.010, 0.015, 0.020, 0.030)
+"""The stick's candidate time constants for the minimal pilot filter, s, shortest first."""
+MODEL_GAIN_DB_MAX = 0.2
+"""How far the linear host as flown may stray from its model as flown, dB over
+:data:`MATCH_BAND_RADPS`, behind the minimal filter: the held command smears the filter's
+transient, the more the shorter the filter (docs/exact-inverse.md)."""
+MATCH_BAND_RADPS = (1.0, 8.0)
 
 
 def sample_average(reference: ct.StateSpace, n_commands: int, dt: float = DT) -> ct.StateSpace:
@@ -77,3 +87,39 @@ def exact_chain_for(target, design, pilot: PilotFilter = PAPER_FILTER,
     """:func:`exact_chain` from a ``design.Design``: its plants G, so a design file made for
     the LMI feedforward serves the exact one too (no LMI is needed)."""
     return exact_chain(target, design.plants, dt, pilot)
+
+
+def model_gain_error_db(target, plants, pilot: PilotFilter, dt: float = DT) -> float:
+    """The worst |gain| (dB) of the linear host as flown (sampled feedbacks,
+    :func:`ifs_testbed.synthesis.exact.flown_axis`) over its model as flown, pitch (elevator →
+    θ) and roll (aileron → φ), over :data:`MATCH_BAND_RADPS`, behind ``pilot``."""
+    omega = np.linspace(*MATCH_BAND_RADPS, 50)
+    worst = 0.0
+    for axis, matched, commands, role, out in (
+            ("longitudinal", LON_MATCHED, LON_COMMANDS, "elevator", "theta_deg"),
+            ("lateral", LAT_MATCHED, LAT_COMMANDS, "aileron", "phi_deg")):
+        G = getattr(plants, axis)
+        chain = exact_axis_chain(getattr(target, axis), G, matched, commands, axis, dt, pilot)
+        flown = sx.flown_axis(G, chain, matched, dt)
+        host, model = (ct.frequency_response(flown[f"{who}_{out}", f"pilot_{role}"], omega)
+                       .complex.ravel() for who in ("host", "model"))
+        worst = max(worst, float(np.max(np.abs(20 * np.log10(np.abs(host / model))))))
+    return worst
+
+
+def minimal_filter_as_flown(target, plants, dt: float = DT) -> PilotFilter:
+    """The minimal pilot filter for (target, plants) at the loop's ``dt`` (issue 24): orders from
+    the structure (:func:`ifs_testbed.synthesis.exact.minimal_filter`); on the stick and pedals
+    the shortest τ of :data:`STICK_TAU_GRID_S` whose host as flown stays within
+    :data:`MODEL_GAIN_DB_MAX` of its model (``synthesis.exact.MINIMAL_TAU_S``, if set, instead);
+    on the power lever ``synthesis.exact.MINIMAL_ROLE_TAU_S``, from the actuator budget. Their
+    actuator rates are ``benchmarks/bench_pilot_filter.py``'s to measure."""
+    if sx.MINIMAL_TAU_S is not None:
+        return sx.minimal_filter(target, plants, sx.MINIMAL_TAU_S)
+    for tau in STICK_TAU_GRID_S:
+        pilot = sx.minimal_filter(target, plants, tau)
+        if model_gain_error_db(target, plants, pilot, dt) <= MODEL_GAIN_DB_MAX:
+            return pilot
+    raise RegulatorError(
+        f"no stick time constant up to {1e3 * STICK_TAU_GRID_S[-1]:g} ms keeps the host within "
+        f"{MODEL_GAIN_DB_MAX:g} dB of its model at {1 / dt:g} Hz; fly the paper's pilot filter")

@@ -31,14 +31,15 @@ def _design_hash(design) -> str:
     return h.hexdigest()
 
 
-def pilot_filter_for(name: str, target, design) -> PilotFilter:
+def pilot_filter_for(name: str, target, design, dt: float | None = None) -> PilotFilter:
     """The pilot filter ``name`` (:data:`ifs_testbed.names.PILOT_FILTERS`) for (target, design):
-    the paper's, or the minimal one the exact feedforward's structure allows."""
+    the paper's, or the minimal one the exact feedforward's structure allows at the loop's
+    ``dt`` (None: the design's)."""
     if name == DEFAULT_PILOT_FILTER:
         return PAPER_FILTER
-    from ..synthesis import exact
+    from .exact import minimal_filter_as_flown
 
-    return exact.minimal_filter(target, design.plants)
+    return minimal_filter_as_flown(target, design.plants, float(dt or design.dt))
 
 
 def _delayed(chain: ct.StateSpace, target) -> ct.StateSpace:
@@ -62,13 +63,13 @@ def feedforward_chain(target, design, feedforward: str = DEFAULT_FEEDFORWARD,
         target = in_host_frame(target, host_alpha0_rad)
     sha = getattr(target, "sha256", "")
     if not sha:
-        pilot = pilot_filter_for(pilot_filter, target, design)
+        pilot = pilot_filter_for(pilot_filter, target, design, dt)
         return ModelMatchingController(_delayed(build(target, design, pilot, dt), target)), pilot
     key = (feedforward, sha, host_alpha0_rad, _design_hash(design), pilot_filter, dt)
     if key not in _CHAINS:
         if len(_CHAINS) > 16:
             _CHAINS.clear()
-        pilot = pilot_filter_for(pilot_filter, target, design)
+        pilot = pilot_filter_for(pilot_filter, target, design, dt)
         _CHAINS[key] = (_delayed(build(target, design, pilot, dt), target), pilot)
     chain, pilot = _CHAINS[key]
     return ModelMatchingController(chain), pilot

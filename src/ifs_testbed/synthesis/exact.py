@@ -61,14 +61,11 @@ INVERTIBLE_RCOND = 1e-10
 """G is taken as invertible if its Rosenbrock matrix at a generic s has σ_min/σ_max above this."""
 COINCIDE_RTOL = 1e-6
 """An exosystem pole within this relative distance of a zero of G makes (X2) singular."""
-MINIMAL_TAU_S = 0.005
+MINIMAL_TAU_S: float | None = None
 """The minimal pilot filter's time constant on the stick and pedals (elevator, aileron, rudder),
-s: the smallest of ``benchmarks/bench_pilot_filter.py``'s grid (1-30 ms) that keeps, at 50 and
-100 Hz, every shipped scenario's and sweep's worst actuator rate within 70 % of its limit and the
-host as flown within 0.2 dB of its model over 1-8 rad/s (docs/exact-inverse.md). The second binds:
-the stick's actuator rates fall as τ shrinks (the commands are held over the sample and the
-actuator lags set their rates), but the held command smears the filter's ever faster transient
-(0.18 dB at 5 ms, 0.26 dB at 2.5 ms, 0.32 dB at 1 ms, worst axis)."""
+s, if fixed; None (the default): chosen at the design's rate by
+:func:`ifs_testbed.controllers.exact.minimal_filter_as_flown` (``benchmarks/bench_pilot_filter.py``
+fixes it to each point of its grid)."""
 MINIMAL_ROLE_TAU_S: tuple[tuple[str, float], ...] = (("throttle", 0.010),)
 """The minimal filter's own time constant on the power lever, s: its step in the climb-descent
 drives the host's power lever to 88 % of its rate limit behind 5 ms (108 % at 100 Hz), 71 %
@@ -384,15 +381,14 @@ def equivalent_delay(omega: np.ndarray, phase_deg: np.ndarray) -> float:
     return float(-(w @ ph) / (w @ w))
 
 
-def minimal_filter(target, plants, tau_s: float | None = None,
+def minimal_filter(target, plants, tau_s: float,
                    role_tau_s: tuple[tuple[str, float], ...] | None = None) -> PilotFilter:
     """The shortest pilot filter the exact feedforward can fly for (target, plants): per axis the
     lowest order (1, 2 or 3) whose regulator equations (X2)–(X3), with a direct term where the
-    structure allows one, have a solution; time constants ``tau_s`` and ``role_tau_s`` (None:
-    :data:`MINIMAL_TAU_S` and :data:`MINIMAL_ROLE_TAU_S`, read at the call) (issue 24)."""
+    structure allows one, have a solution; time constants ``tau_s`` on the stick and pedals and
+    ``role_tau_s`` (None: :data:`MINIMAL_ROLE_TAU_S`, read at the call) (issue 24)."""
     from ..signals import LAT_COMMANDS, LAT_MATCHED, LON_COMMANDS, LON_MATCHED
 
-    tau_s = MINIMAL_TAU_S if tau_s is None else tau_s
     role_tau_s = MINIMAL_ROLE_TAU_S if role_tau_s is None else tuple(role_tau_s)
     orders = []
     for axis, matched, commands in (("longitudinal", LON_MATCHED, LON_COMMANDS),
