@@ -21,7 +21,13 @@ from ifs_testbed.names import CAMPAIGN_SCENARIOS
 
 CC = find_compiler()
 needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler ($CC, cc, gcc, clang) here")
-CONFIGS = [(ff, fb) for ff in controllers.FEEDFORWARDS for fb in controllers.FEEDBACKS]
+CONFIGS = [(ff, fb, "paper") for ff in controllers.FEEDFORWARDS for fb in controllers.FEEDBACKS]
+CONFIGS.append(("exact", "none", "minimal"))  # issue 24's filter
+EXACT_2DOF = ("exact", "2dof", "paper")
+BEST = ("exact", "2dof", "minimal")
+"""Issue 24's best configuration: flown whole with --engine c below. Its logged commands are not
+held to 1e-12 here: K behind the minimal filter differs from Python by up to 3.1e-12 of the peak
+in the climb-descent, 1.4x the bound (docs/export.md)."""
 SCENARIOS = CAMPAIGN_SCENARIOS  # the campaign's four, both axes, [track] and [size]
 EXACT = 1e-12
 """The bit comparison's bound, relative to each column's peak (issue 26)."""
@@ -53,13 +59,14 @@ def flown(session_design, session_trim):
     target = load_target("b747")
     limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
     out = {}
-    for ff, fb in CONFIGS:
+    for ff, fb, pf in (*CONFIGS, BEST):
         ctl = controllers.build(target, session_design, ff, fb,
-                                host_alpha0_rad=session_trim.alpha_rad)
+                                host_alpha0_rad=session_trim.alpha_rad, pilot_filter=pf)
         ec = exported_controller(ctl, session_trim, limits)
-        flights = {s: flight.fly(FlightSpec("b747", s, feedforward=ff, feedback=fb),
-                                 session_design) for s in SCENARIOS}
-        out[ff, fb] = (ec, CompiledController(ec), ctl, limits, flights)
+        flights = {s: flight.fly(FlightSpec("b747", s, feedforward=ff, feedback=fb,
+                                            pilot_filter=pf), session_design)
+                   for s in SCENARIOS}
+        out[ff, fb, pf] = (ec, CompiledController(ec), ctl, limits, flights)
     return out
 
 
@@ -94,7 +101,7 @@ def test_the_anti_windup_takes_the_same_branches_as_python(flown, session_trim):
     ModelFollowingFeedback and gives the same commands within 1e-12 of the peak."""
     from ifs_testbed.export.replay import deviations, python_commands
 
-    config = CONFIGS[-1]  # exact + 2dof: a well-conditioned chain (lmi: see test above)
+    config = EXACT_2DOF  # a well-conditioned chain (lmi: see test above)
     ec, compiled, ctl, limits, _ = flown[config]
     rng = np.random.default_rng(7)
     n = 400
@@ -113,7 +120,7 @@ def test_the_anti_windup_takes_the_same_branches_as_python(flown, session_trim):
 
 
 @needs_cc
-@pytest.mark.parametrize("config", [CONFIGS[0], CONFIGS[-1]], ids=lambda c: "+".join(c))
+@pytest.mark.parametrize("config", [CONFIGS[0], EXACT_2DOF, BEST], ids=lambda c: "+".join(c))
 def test_a_flight_with_engine_c_reproduces_the_python_flight(flown, session_design, config):
     from ifs_testbed import flight
     from ifs_testbed.flightspec import FlightSpec
@@ -121,7 +128,7 @@ def test_a_flight_with_engine_c_reproduces_the_python_flight(flown, session_desi
     flights = flown[config][-1]
     for scenario, py in flights.items():
         c = flight.fly(FlightSpec("b747", scenario, feedforward=config[0], feedback=config[1],
-                                  engine="c"), session_design)
+                                  pilot_filter=config[2], engine="c"), session_design)
         assert c.info["engine"] == "c" and "engine" not in py.info
         a, b = py.history, c.history
         assert list(a.columns) == list(b.columns) and len(a) == len(b)
@@ -140,7 +147,7 @@ def test_the_c_compiles_strictly_alone_with_no_heap_and_no_mutable_global(flown,
     first outputs are those the ctypes loader sees."""
     from ifs_testbed.export.engine import sources
 
-    ec, compiled, *_ = flown[CONFIGS[-1]]
+    ec, compiled, *_ = flown[EXACT_2DOF]
     for name, text in sources(ec).items():
         (tmp_path / name).write_text(text)
     main = tmp_path / "main.c"
@@ -195,7 +202,7 @@ def exported(tmp_path_factory, session_design_file):
     """``ifs-testbed export`` of the largest configuration, run once."""
     if CC is None:
         pytest.skip("no C compiler ($CC, cc, gcc, clang) here")
-    ff, fb = CONFIGS[-1]
+    ff, fb, _ = EXACT_2DOF
     out = tmp_path_factory.mktemp("export") / "ctl"
     assert cli.main(["export", "--target", "b747", "--design", str(session_design_file),
                      "--feedforward", ff, "--feedback", fb, "--out", str(out)]) == 0
@@ -206,7 +213,7 @@ def exported(tmp_path_factory, session_design_file):
 def test_the_export_folder_holds_the_contract(exported, flown, session_design_file):
     from ifs_testbed.loop import CSV_COLUMNS
 
-    ec = flown[CONFIGS[-1]][0]
+    ec = flown[EXACT_2DOF][0]
     assert sorted(p.name for p in exported.iterdir()) == [
         "ifs_controller.c", "ifs_controller.fmu", "ifs_controller.h", "manifest.json"]
     m = json.loads((exported / "manifest.json").read_text())
@@ -215,7 +222,7 @@ def test_the_export_folder_holds_the_contract(exported, flown, session_design_fi
     assert [s["column"] for s in m["outputs"]] == _columns(ec)
     assert {s["column"] for s in (*m["inputs"], *m["outputs"])} <= set(CSV_COLUMNS)
     assert m["design_sha256"] == hashlib.sha256(session_design_file.read_bytes()).hexdigest()
-    assert m["state_size_bytes"] == flown[CONFIGS[-1]][1].lib.ifs_controller_state_size()
+    assert m["state_size_bytes"] == flown[EXACT_2DOF][1].lib.ifs_controller_state_size()
     assert m["versions"]["ifs_testbed"] and m["versions"]["compiler"]
     header = (exported / "ifs_controller.h").read_text()
     for i, s in enumerate(m["inputs"]):
@@ -240,7 +247,7 @@ def test_the_fmu_validates_and_simulates_like_the_python_controller(exported, fl
 
     fmu = str(exported / "ifs_controller.fmu")
     assert validate_fmu(fmu) == []
-    ec, compiled, *_, flights = flown[CONFIGS[-1]]
+    ec, compiled, *_, flights = flown[EXACT_2DOF]
     h = flights[SCENARIOS[0]].history
     inputs = history_inputs(h, ec)
     signals = np.zeros(len(h), dtype=[("time", float)] + [(s.column, float) for s in ec.inputs])
@@ -256,7 +263,7 @@ def test_the_fmu_validates_and_simulates_like_the_python_controller(exported, fl
     dev = deviations({c: ctypes_out[:, j] for j, c in enumerate(_columns(ec))}, got,
                      _columns(ec))
     assert max(dev.values()) <= EXACT, dev
-    ctl, limits = flown[CONFIGS[-1]][2:4]
+    ctl, limits = flown[EXACT_2DOF][2:4]
     stepped, _ = python_commands(ctl, session_trim, limits, inputs, ec)
     cmds = _columns(ec)[:5]
     spread = deviations(h, stepped, cmds)
