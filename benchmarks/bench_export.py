@@ -300,7 +300,8 @@ def inverse_rounding_floor(d, history) -> float:
 
 
 def bit_comparison(d, tp, targets, scenarios) -> None:
-    """0. Every campaign flight of every configuration: the C fed the logged inputs against the
+    """0. Every campaign flight of every configuration (and the exact feedforward's behind the
+    minimal pilot filter, issue 24): the C fed the logged inputs against the
     logged commands, the Python controller against itself (lifted vs stepped chain), and the
     whole flight with --engine c against --engine python (docs/export.md, "Bit comparison")."""
     from ifs_testbed import controllers, paths
@@ -313,17 +314,22 @@ def bit_comparison(d, tp, targets, scenarios) -> None:
 
     limits = actuator_limits(paths.aircraft_root() / MODEL / f"{MODEL}.xml")
     print("0. bit comparison, max |difference| / the column's peak")
-    print(f"{'target':8s} {'config':14s} {'scenario':17s} {'C vs logged':>12s} "
+    print(f"{'target':8s} {'config':23s} {'scenario':17s} {'C vs logged':>12s} "
           f"{'Python self':>12s} {'Ḡ floor':>9s} {'model':>9s} {'flight c/py':>12s} "
           f"{'beyond 1e-9':>12s}")
     for name in targets:
         target = load_target(name)
-        for ff, fb in ((a, b) for a in controllers.FEEDFORWARDS for b in controllers.FEEDBACKS):
-            ctl = controllers.build(target, d, ff, fb, host_alpha0_rad=tp.alpha_rad)
+        configs = [(a, b, "paper") for a in controllers.FEEDFORWARDS
+                   for b in controllers.FEEDBACKS]
+        configs += [("exact", b, "minimal") for b in controllers.FEEDBACKS]  # issue 24's filter
+        for ff, fb, pf in configs:
+            ctl = controllers.build(target, d, ff, fb, host_alpha0_rad=tp.alpha_rad,
+                                    pilot_filter=pf)
             ec = exported_controller(ctl, tp, limits)
             compiled, cols = CompiledController(ec), [s.column for s in ec.outputs]
+            label = f"{ff} + {fb}" + (", minimal" if pf == "minimal" else "")
             for scenario in scenarios:
-                spec = FlightSpec(name, scenario, feedforward=ff, feedback=fb)
+                spec = FlightSpec(name, scenario, feedforward=ff, feedback=fb, pilot_filter=pf)
                 py = flight.fly(spec, d).history
                 inputs = history_inputs(py, ec)
                 dev = deviations(py, compiled.run(inputs), cols)
@@ -337,7 +343,7 @@ def bit_comparison(d, tp, targets, scenarios) -> None:
                     beyond = max(beyond, diff - 1e-9 * peak)
                 floor = (f"{inverse_rounding_floor(d, py):9.1e}" if ff == "lmi"
                          else f"{'–':>9s}")
-                print(f"{name:8s} {ff + ' + ' + fb:14s} {scenario:17s} "
+                print(f"{name:8s} {label:23s} {scenario:17s} "
                       f"{max(dev[x] for x in cols[:5]):12.1e} {max(spread.values()):12.1e} "
                       f"{floor} {max(dev[x] for x in cols[5:]):9.1e} {moved:12.1e} "
                       f"{beyond:12.1e}")
