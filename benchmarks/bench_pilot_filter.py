@@ -49,46 +49,42 @@ from ifs_testbed.flight import fly
 from ifs_testbed.flightspec import FlightSpec
 from ifs_testbed.model import PAPER_FILTER, PilotFilter
 from ifs_testbed.names import CAMPAIGN_SCENARIOS, FIDELITY_AXES
-from ifs_testbed.signals import DT, LAT_COMMANDS, LAT_MATCHED, LON_COMMANDS, LON_MATCHED
+from ifs_testbed.signals import DT
 from ifs_testbed.synthesis import exact
 from ifs_testbed.targets import load_target
 
 TARGETS = ("b747", "jetstar")
-BAND = (1.0, 8.0)
-AXES = (("longitudinal", LON_MATCHED, LON_COMMANDS, "elevator", "theta_deg"),
-        ("lateral", LAT_MATCHED, LAT_COMMANDS, "aileron", "phi_deg"))
+BAND = xc.MATCH_BAND_RADPS
 
 
-def against_target_and_model(G, chain_axis, matched, target_axis, pilot: str, out: str,
-                             dt: float = DT) -> tuple[float, float]:
-    """The host as flown over BAND: its added equivalent delay (s) against the raw target, and
-    its worst |gain| (dB) against its own model as flown (the chain's exactness)."""
+def delay_vs_target(G, chain_axis, matched, target_axis, pilot: str, out: str,
+                    dt: float = DT) -> float:
+    """Added equivalent delay (s) of the host as flown against the raw target, over BAND."""
     omega = np.linspace(*BAND, 60)
-    flown = exact.flown_axis(G, chain_axis, matched, dt)
-    host = ct.frequency_response(flown[f"host_{out}", f"pilot_{pilot}"], omega).complex.ravel()
-    model = ct.frequency_response(flown[f"model_{out}", f"pilot_{pilot}"], omega).complex.ravel()
+    flown = exact.flown_axis(G, chain_axis, matched, dt)[f"host_{out}", f"pilot_{pilot}"]
+    host = ct.frequency_response(flown, omega).complex.ravel()
     sub = target_axis[list(target_axis.output_labels).index(out),
                       list(target_axis.input_labels).index(pilot)]
     target = ct.frequency_response(sub, omega).complex.ravel()
-    delay = exact.equivalent_delay(omega, np.degrees(np.unwrap(np.angle(host / target))))
-    return delay, float(np.max(np.abs(20 * np.log10(np.abs(host / model)))))
+    return exact.equivalent_delay(omega, np.degrees(np.unwrap(np.angle(host / target))))
 
 
 def linear_delays(d, target, pilot: PilotFilter | None) -> dict[str, float]:
     """Pitch and roll delay against the target at the design's rate (by output), the worst
-    gain against the model per axis (``gain_db_<output>``) and over both (``gain_db``);
-    ``pilot`` None: the paper's LMI chain."""
+    gain against the model per axis (``gain_db_<output>``, ``controllers.exact``'s bound) and
+    over both (``gain_db``); ``pilot`` None: the paper's LMI chain (no gain)."""
     dt = d.dt
     plants = d.plants
     out = {"gain_db": 0.0}
-    for axis, matched, commands, role, y in AXES:
+    for axis, (matched, commands, role, y) in xc.AXIS_RESPONSES.items():
         G, ta = getattr(plants, axis), getattr(target, axis)
         chain = (axis_chain(ta, d.axis(axis).inverse_discrete, matched, commands, axis, dt)
                  if pilot is None else xc.exact_axis_chain(ta, G, matched, commands, axis, dt,
                                                            pilot))
-        out[y], out[f"gain_db_{y}"] = against_target_and_model(G, chain, matched, ta, role, y,
-                                                               dt)
-        out["gain_db"] = max(out["gain_db"], out[f"gain_db_{y}"])
+        out[y] = delay_vs_target(G, chain, matched, ta, role, y, dt)
+        if pilot is not None:
+            out[f"gain_db_{y}"] = xc.axis_gain_error_db(target, plants, pilot, axis, dt)
+            out["gain_db"] = max(out["gain_db"], out[f"gain_db_{y}"])
     return out
 
 
@@ -171,7 +167,7 @@ def main() -> None:
                                      for r in rows if r[0] == group and r[col] == t)]
         print(f"{group}: smallest τ_f within {args.rate_budget:g} % of every rate limit, no "
               f"limit reached, host within {args.gain_budget:g} dB of its model: "
-              f"{min(ok) if ok else 'none'} ms (shipped: {1e3 * shipped:g} ms)")
+              f"{f'{min(ok):g}' if ok else 'none'} ms (shipped: {1e3 * shipped:g} ms)")
     print(f"wall {time.perf_counter() - t0:.1f} s, peak RSS "
           f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
     if args.figure:

@@ -8,6 +8,7 @@ input held and each command averaged over its sample: a drop-in for the paper's 
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import control as ct
@@ -89,22 +90,29 @@ def exact_chain_for(target, design, pilot: PilotFilter = PAPER_FILTER,
     return exact_chain(target, design.plants, dt, pilot)
 
 
-def model_gain_error_db(target, plants, pilot: PilotFilter, dt: float = DT) -> float:
+AXIS_RESPONSES = {"longitudinal": (LON_MATCHED, LON_COMMANDS, "elevator", "theta_deg"),
+                  "lateral": (LAT_MATCHED, LAT_COMMANDS, "aileron", "phi_deg")}
+"""Per axis: matched outputs, commands, and the (pilot input, output) pair judged: pitch
+(elevator → θ) and roll (aileron → φ)."""
+
+
+def axis_gain_error_db(target, plants, pilot: PilotFilter, axis: str, dt: float = DT) -> float:
     """The worst |gain| (dB) of the linear host as flown (sampled feedbacks,
-    :func:`ifs_testbed.synthesis.exact.flown_axis`) over its model as flown, pitch (elevator →
-    θ) and roll (aileron → φ), over :data:`MATCH_BAND_RADPS`, behind ``pilot``."""
+    :func:`ifs_testbed.synthesis.exact.flown_axis`) over its model as flown on ``axis``'s pair of
+    :data:`AXIS_RESPONSES`, over :data:`MATCH_BAND_RADPS`, behind ``pilot``."""
+    matched, commands, role, out = AXIS_RESPONSES[axis]
+    G = getattr(plants, axis)
+    chain = exact_axis_chain(getattr(target, axis), G, matched, commands, axis, dt, pilot)
+    flown = sx.flown_axis(G, chain, matched, dt)
     omega = np.linspace(*MATCH_BAND_RADPS, 50)
-    worst = 0.0
-    for axis, matched, commands, role, out in (
-            ("longitudinal", LON_MATCHED, LON_COMMANDS, "elevator", "theta_deg"),
-            ("lateral", LAT_MATCHED, LAT_COMMANDS, "aileron", "phi_deg")):
-        G = getattr(plants, axis)
-        chain = exact_axis_chain(getattr(target, axis), G, matched, commands, axis, dt, pilot)
-        flown = sx.flown_axis(G, chain, matched, dt)
-        host, model = (ct.frequency_response(flown[f"{who}_{out}", f"pilot_{role}"], omega)
-                       .complex.ravel() for who in ("host", "model"))
-        worst = max(worst, float(np.max(np.abs(20 * np.log10(np.abs(host / model))))))
-    return worst
+    host, model = (ct.frequency_response(flown[f"{who}_{out}", f"pilot_{role}"], omega)
+                   .complex.ravel() for who in ("host", "model"))
+    return float(np.max(np.abs(20 * np.log10(np.abs(host / model)))))
+
+
+def model_gain_error_db(target, plants, pilot: PilotFilter, dt: float = DT) -> float:
+    """:func:`axis_gain_error_db`, the worse of pitch and roll."""
+    return max(axis_gain_error_db(target, plants, pilot, axis, dt) for axis in AXIS_RESPONSES)
 
 
 def minimal_filter_as_flown(target, plants, dt: float = DT) -> PilotFilter:
@@ -116,8 +124,9 @@ def minimal_filter_as_flown(target, plants, dt: float = DT) -> PilotFilter:
     actuator rates are ``benchmarks/bench_pilot_filter.py``'s to measure."""
     if sx.MINIMAL_TAU_S is not None:
         return sx.minimal_filter(target, plants, sx.MINIMAL_TAU_S)
-    for tau in STICK_TAU_GRID_S:
-        pilot = sx.minimal_filter(target, plants, tau)
+    orders = sx.minimal_filter(target, plants, STICK_TAU_GRID_S[0])  # the orders, found once
+    for tau in STICK_TAU_GRID_S:  # each τ's chain is solved (and checked) by the gain's build
+        pilot = dataclasses.replace(orders, tau_s=tau)
         if model_gain_error_db(target, plants, pilot, dt) <= MODEL_GAIN_DB_MAX:
             return pilot
     raise RegulatorError(
