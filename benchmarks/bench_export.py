@@ -4,11 +4,14 @@ python`` against bare JSBSim stepping of the same flight, and microseconds per e
 1. For each configuration and scenario, in one process, interleaved, best (median) of
    ``--repeat``: the closed loop's cost (``loop_s + feedforward_s`` of ``flight.fly``, as
    benchmarks/bench_loop.py counts it) with each engine, and ``fdm.run()`` alone for the same
-   number of frames; their ratios. Goal: exact + 2dof under ``--engine c`` ≤ 1.1× bare.
+   number of frames; their ratios. Goal: exact + 2dof under ``--engine c`` ≤ 1.1× bare. Beside
+   it, the C engine's loop alone (``loop_s``: the samples flown by the compiled loop, without
+   the Python plan of the scenario's pilot inputs and model columns that precedes it).
 2. Where the per-sample cost goes: the sampled law alone (the C step through ctypes, and the
    Python laws) on a flight's logged rows, hot in cache; then one loop sample as the loop does
    it (``read_matched``, the law, ``set_commands_fast``, the sample's JSBSim frames) with no
-   law, the Python law and the C law, against the frames alone, interleaved.
+   law, the Python law and the C law, and as the compiled loop does it (``ifs_engine_fly``:
+   the same in C, JSBSim called from C), against the frames alone, interleaved.
 3. The exported step itself, in C (a timing program compiled with the same flags, calling
    ``ifs_controller_step`` on a flight's logged inputs over and over, ``clock_gettime`` around
    each call): median, 99.9th percentile and worst case, for each configuration (the goal is
@@ -49,19 +52,20 @@ SCENARIOS = ("elevator-doublet", "climb-descent", "rudder-doublet", "turn")
 def loop_costs(d, tp, configs, scenarios, repeat: int) -> None:
     print(f"1. loop cost, b747, best (median) of {repeat}, ms; ratios to bare JSBSim stepping")
     print(f"{'config':16s} {'scenario':17s} {'bare':>14s} {'python':>14s} {'c':>14s} "
-          f"{'python/bare':>12s} {'c/bare':>12s}")
+          f"{'python/bare':>12s} {'c/bare':>12s} {'c loop/bare':>12s}  loop")
     for (ff, fb), name in ((c, s) for c in configs for s in scenarios):
         spec = FlightSpec("b747", name, feedforward=ff, feedback=fb)
-        times: dict[str, list[float]] = {"bare": [], "python": [], "c": []}
-        ratios: dict[str, list[float]] = {"python": [], "c": []}
+        times: dict[str, list[float]] = {"bare": [], "python": [], "c": [], "c loop": []}
+        ratios: dict[str, list[float]] = {"python": [], "c": [], "c loop": []}
         flight.fly(spec.replace(engine="c"), d)  # compile once, outside the timing
         for _ in range(repeat):
             for engine in ("python", "c"):
                 r = flight.fly(spec.replace(engine=engine), d)
                 times[engine].append(r.info["loop_s"] + r.info["feedforward_s"])
+            times["c loop"].append(r.info["loop_s"])
             frames = len(r.history) * r.info["n_sub"]
             times["bare"].append(bare(tp, r.dt_jsbsim, frames))
-            for engine in ("python", "c"):
+            for engine in ratios:
                 ratios[engine].append(times[engine][-1] / times["bare"][-1])
 
         def cell(v: list[float]) -> str:
@@ -72,7 +76,9 @@ def loop_costs(d, tp, configs, scenarios, repeat: int) -> None:
               f"{min(times['python']) / min(times['bare']):5.2f} "
               f"({statistics.median(ratios['python']):4.2f}) "
               f"{min(times['c']) / min(times['bare']):5.2f} "
-              f"({statistics.median(ratios['c']):4.2f})")
+              f"({statistics.median(ratios['c']):4.2f}) "
+              f"{min(times['c loop']) / min(times['bare']):5.2f} "
+              f"({statistics.median(ratios['c loop']):4.2f})  {r.info['loop']}")
 
 
 def exported(d, tp, config):
@@ -160,9 +166,17 @@ def fast_path(tp, python_law, c_law, ff_rows, y, repeats: int = 15) -> None:
         del yk
         return time.perf_counter() - t0
 
+    def compiled_sample(make) -> float:
+        """The samples flown by the compiled loop (ifs_engine_fly), on a fresh host at trim."""
+        block, _ = make().native_loop(Host.at_trim(tp, dt=DT_JSBSIM), FRAMES_PER_SAMPLE)
+        t0 = time.perf_counter()
+        block(0, n)
+        return time.perf_counter() - t0
+
     cases = {"frames alone": (bare_frames, None), "read + send, no law": (sample, None),
              "read + Python law + send": (sample, python_law),
-             "read + C law + send": (sample, c_law)}
+             "read + C law + send": (sample, c_law),
+             "the whole sample in C (ifs_engine_fly)": (compiled_sample, c_law)}
     best = {name: min(f(m) for _ in range(repeats)) for name, (f, m) in cases.items()}
     base = best["frames alone"]
     print(f"   one loop sample ({FRAMES_PER_SAMPLE} JSBSim frames, best of {repeats}, the law "

@@ -138,6 +138,52 @@ def test_a_flight_with_engine_c_reproduces_the_python_flight(flown, session_desi
             diff = np.nanmax(np.abs(b[name].to_numpy() - ref))
             assert diff <= WHOLE_FLIGHT * peak + FLOOR, (scenario, name, diff, peak)
         assert c.metrics["ok"] == py.metrics["ok"]
+        assert c.info["loop"] == "c", c.info["loop"]  # JSBSim stepped from the compiled loop
+
+
+@needs_cc
+def test_the_compiled_loop_flies_what_the_per_sample_c_law_flies(session_design, monkeypatch):
+    """``ifs_engine_fly`` (read, step, send and JSBSim's frames in C) gives the time history that
+    Python's loop around the same compiled step gives, bit for bit; where the binding's layout
+    is not known the flight falls back to that loop and says why."""
+    from ifs_testbed import flight, jsbsim_abi
+    from ifs_testbed.flightspec import FlightSpec
+
+    spec = FlightSpec("jetstar", "turn", feedforward="exact", feedback="2dof", engine="c",
+                      duration_s=12.0)
+    native = flight.fly(spec, session_design)
+
+    def unknown(*_):
+        raise jsbsim_abi.NativeLayoutError("a layout this test does not know")
+
+    monkeypatch.setattr(jsbsim_abi, "native_host", unknown)
+    stepped = flight.fly(spec, session_design)
+    assert native.info["loop"] == "c"
+    assert stepped.info["loop"] == "python (a layout this test does not know)"
+    assert np.array_equal(native.history.to_numpy(), stepped.history.to_numpy(), equal_nan=True)
+    assert native.saturation == stepped.saturation
+
+
+def test_the_jsbsim_layout_is_checked_before_a_pointer_is_used(session_trim):
+    """jsbsim_abi reads a pointer only from the objects it knows, and the nodes it reads through
+    C give the binding's values."""
+    import jsbsim
+
+    from ifs_testbed import jsbsim_abi
+    from ifs_testbed.flightspec import DT_JSBSIM
+    from ifs_testbed.host import COMMAND_PROPS, Host
+
+    host = Host.at_trim(session_trim, dt=DT_JSBSIM)
+    for wrong in (object(), host, jsbsim.FGJSBBase()):
+        with pytest.raises(jsbsim_abi.NativeLayoutError, match="layout"):
+            jsbsim_abi.fdm_pointer(wrong)
+    with pytest.raises(jsbsim_abi.NativeLayoutError, match="layout"):
+        jsbsim_abi.node_pointers([host.fdm])
+    h = host.native()
+    assert h.fdm == jsbsim_abi.fdm_pointer(host.fdm) and len(set(h.commands)) == len(COMMAND_PROPS)
+    get = jsbsim_abi._library()["get"]
+    read = [get(p) * s for p, s in zip(h.reads, h.scales, strict=True)]
+    assert read == list(host.read_matched())
 
 
 @needs_cc

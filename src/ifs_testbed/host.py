@@ -115,6 +115,15 @@ GUST_PROPS = (  # the air data and navigation the gust estimate uses, and JSBSim
     "velocities/q-aero-rad_sec",
     "velocities/r-aero-rad_sec",
 )
+MATCHED_READS = (
+    ("velocities/u-fps", M_PER_FT),
+    ("velocities/w-fps", M_PER_FT),
+    ("attitude/theta-rad", 1.0),
+    ("velocities/v-fps", M_PER_FT),
+    ("attitude/phi-rad", 1.0),
+    ("position/h-sl-ft", M_PER_FT),
+)
+"""What :meth:`Host.read_matched` reads, in its order, and the factor that makes each SI."""
 REQUIRED_PROPS = (
     COMMAND_PROPS + POSITION_PROPS + OVERRIDE_PROPS + STATE_PROPS + ACCEL_PROPS + OTHER_PROPS
     + GUST_PROPS
@@ -265,14 +274,7 @@ class Host:
         self._cmd_set = tuple(self._nodes[n].set_double_value for n in COMMAND_PROPS)
         g = {n: self._nodes[n].get_double_value for n in REQUIRED_PROPS}
         self._get = g
-        self._matched = (
-            g["velocities/u-fps"],
-            g["velocities/w-fps"],
-            g["attitude/theta-rad"],
-            g["velocities/v-fps"],
-            g["attitude/phi-rad"],
-            g["position/h-sl-ft"],
-        )
+        self._matched = tuple(g[name] for name, _ in MATCHED_READS)
         self._run = fdm.run
         self._initialized = False
         # a fixed place: equator, heading north, so Earth's rotation adds no Coriolis force along
@@ -429,6 +431,16 @@ class Host:
         """(u, w, θ, v, φ, h) in m/s, m/s, rad, m/s, rad, m (≈0.8 µs)."""
         gu, gw, gth, gv, gph, gh = self._matched
         return gu() * M_PER_FT, gw() * M_PER_FT, gth(), gv() * M_PER_FT, gph(), gh() * M_PER_FT
+
+    def native(self):
+        """The addresses a compiled loop needs to do :meth:`read_matched`, :meth:`set_commands_fast`
+        and :meth:`step` itself (:mod:`ifs_testbed.jsbsim_abi`): the same nodes, the same factors
+        to SI. A binding whose layout is not known raises ``NativeLayoutError``."""
+        from .jsbsim_abi import native_host
+
+        return native_host(self.fdm, [self._nodes[n] for n, _ in MATCHED_READS],
+                           [scale for _, scale in MATCHED_READS],
+                           [self._nodes[n] for n in COMMAND_PROPS])
 
     def read_with_gust(self) -> tuple[float, ...]:
         """``read_matched``'s six, then the gust as measured (:mod:`ifs_testbed.airdata`):

@@ -207,6 +207,8 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
         "loop_s": t_loop,
         "real_time_factor": t[-1] / (t_loop + t_ff),
     }
+    if hasattr(law, "loop"):  # who stepped JSBSim: the exported C's loop, or Python (why)
+        info["loop"] = law.loop
     return FlightResult(hist, metrics, saturation, target.name, scenario.name, spec.condition,
                         dt_jsbsim, info)
 
@@ -218,6 +220,17 @@ def _fly_frames(host, ff: list, law, n_sub: int, dt: float = DT,
     off; returns (divergence message or None, host rows, commands)."""
     from .trim import ALPHA_STALL_RAD, ALTITUDE_RANGE_M
 
+    native = getattr(law, "native_loop", None)
+    if native is not None and (read is None or read == host.read_matched):
+        from .jsbsim_abi import NativeLayoutError
+
+        try:
+            block, host_rows = native(host, n_sub)
+        except NativeLayoutError as exc:
+            law.loop = f"python ({exc})"
+        else:
+            law.loop = "c"
+            return _run_native(block, host_rows, law.outputs, len(ff), dt)
     read, send, run = read or host.read_matched, host.set_commands_fast, host.fdm.run
     rows: list[tuple] = []
     crow: list[tuple] = []
@@ -234,6 +247,22 @@ def _fly_frames(host, ff: list, law, n_sub: int, dt: float = DT,
         if gc_was_on:
             gc.enable()
     return stopped, rows, crow
+
+
+def _run_native(block, rows: np.ndarray, outputs: np.ndarray, N: int,
+                dt: float = DT) -> tuple[str | None, np.ndarray, np.ndarray]:
+    """:func:`_run_loop` for a law whose C flies the samples itself (``--engine c``,
+    export/engine.py): ``block(k0, k1)`` reads, steps, sends and runs JSBSim's frames for those
+    samples, filling ``rows`` (y) and ``outputs`` (the commands first); the same checks."""
+    from .trim import ALPHA_STALL_RAD, ALTITUDE_RANGE_M
+
+    for k0 in range(0, N, CHECK_EVERY):
+        k1 = min(N, k0 + CHECK_EVERY)
+        block(k0, k1)
+        stopped = _divergence(rows[:k1], k0, ALPHA_STALL_RAD, ALTITUDE_RANGE_M, dt)
+        if stopped:
+            return stopped, rows[:k1], outputs[:k1, :len(ACTUATORS)]
+    return None, rows[:N], outputs[:N, :len(ACTUATORS)]
 
 
 def _run_loop(ff, N, read, send, run_one, run, sub, rows, crow, law, alpha_stall,

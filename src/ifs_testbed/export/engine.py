@@ -15,6 +15,11 @@ adapter writes row k's pilot inputs and the measured deviations from trim (the `
 columns' units) into the step's ``in[]``, calls ``ifs_controller_step`` and leaves ``out[]`` in
 row k of an array; the law returns that row's five commands as a tuple
 (``struct.unpack_from``).
+
+Where the jsbsim binding's layout is known (:mod:`ifs_testbed.jsbsim_abi`), the loop does not
+call the law per sample: the law's ``native_loop`` gives ``ifs_engine_fly``, which flies 250
+samples at a time in C (read the host's nodes, the step, the commands written, JSBSim's frames),
+the same operations in the same order (``loop._run_native``).
 """
 
 from __future__ import annotations
@@ -37,14 +42,30 @@ ADAPTER = """\
 
 #define DEG_PER_RAD {deg}
 
-/* Python writes y and k every sample (one struct.pack_into), then calls ifs_engine_step. */
+/* JSBSim's C++ entry points (jsbsim_abi.py): non-virtual members, `this` first. */
+typedef _Bool (*ifs_run_fn)(void *fdm);
+typedef double (*ifs_get_fn)(const void *node);
+typedef _Bool (*ifs_set_fn)(void *node, double value);
+
+/* Per sample, either Python writes y and k (one struct.pack_into) and calls ifs_engine_step,
+   or ifs_engine_fly does the whole sample: read, step, send, JSBSim's frames. */
 typedef struct {{
     double y[6];              /* the host's u, w, theta, v, phi, h: absolute, SI */
     long long k;              /* the sample */
-    long long n;              /* rows of pilot[] and out[] */
+    long long n;              /* rows of pilot[], out[] and rows[] */
     const double *pilot;      /* n x {np}: the planned pilot inputs */
     double *out;              /* n x IFS_CONTROLLER_N_OUTPUTS: the step's outputs */
     ifs_controller_state *state;
+    /* ifs_engine_fly only: */
+    double *rows;             /* n x 6: y as read each sample */
+    void *fdm;                /* JSBSim::FGFDMExec */
+    ifs_run_fn run;
+    ifs_get_fn get;
+    ifs_set_fn set;
+    const void *reads[6];     /* the nodes of y, in its order (SGPropertyNode) */
+    double scales[6];         /* each read's factor to SI */
+    void *commands[5];        /* the command nodes, in out[]'s order */
+    long long n_sub;          /* JSBSim frames per sample */
 }} ifs_engine;
 
 int ifs_engine_step(ifs_engine *e)
@@ -62,6 +83,27 @@ int ifs_engine_step(ifs_engine *e)
     ifs_controller_step(e->state, in, e->out + k * IFS_CONTROLLER_N_OUTPUTS);
     return 0;
 }}
+
+/* Samples k0 .. k1-1 as loop._run_loop flies them: read y, step, send the five commands, hold
+   them for n_sub frames. */
+int ifs_engine_fly(ifs_engine *e, long long k0, long long k1)
+{{
+    long long k, f;
+    int i;
+    if (k0 < 0 || k1 > e->n) return -1;
+    for (k = k0; k < k1; ++k) {{
+        const double *c = e->out + k * IFS_CONTROLLER_N_OUTPUTS;
+        for (i = 0; i < 6; ++i) {{
+            e->y[i] = e->get(e->reads[i]) * e->scales[i];
+            e->rows[k * 6 + i] = e->y[i];
+        }}
+        e->k = k;
+        ifs_engine_step(e);
+        for (i = 0; i < 5; ++i) e->set(e->commands[i], c[i]);
+        for (f = 0; f < e->n_sub; ++f) e->run(e->fdm);
+    }}
+    return 0;
+}}
 """
 
 
@@ -69,7 +111,11 @@ class _Engine(ctypes.Structure):
     """``ifs_engine`` of :data:`ADAPTER`."""
 
     _fields_ = [("y", ctypes.c_double * 6), ("k", ctypes.c_longlong), ("n", ctypes.c_longlong),
-                ("pilot", ctypes.c_void_p), ("out", ctypes.c_void_p), ("state", ctypes.c_void_p)]
+                ("pilot", ctypes.c_void_p), ("out", ctypes.c_void_p), ("state", ctypes.c_void_p),
+                ("rows", ctypes.c_void_p), ("fdm", ctypes.c_void_p), ("run", ctypes.c_void_p),
+                ("get", ctypes.c_void_p), ("set", ctypes.c_void_p),
+                ("reads", ctypes.c_void_p * 6), ("scales", ctypes.c_double * 6),
+                ("commands", ctypes.c_void_p * 5), ("n_sub", ctypes.c_longlong)]
 
 
 def sources(ec: ExportedController, adapter: bool = False) -> dict[str, str]:
@@ -145,8 +191,27 @@ class CompiledController:
                 raise ExportError(f"sample {k} is beyond the {n} planned pilot rows")
             return unpack(buf, k * stride)
 
+        def native_loop(host, n_sub: int):
+            """The loop's samples flown by the C itself (``ifs_engine_fly``): a function of
+            (k0, k1) that flies those samples on ``host``, and the N × 6 rows of y it fills.
+            Raises ``jsbsim_abi.NativeLayoutError`` where this binding's layout is unknown."""
+            h = host.native()
+            rows = np.zeros((n, 6))
+            engine.rows, engine.fdm, engine.n_sub = rows.ctypes.data, h.fdm, n_sub
+            engine.run, engine.get, engine.set = h.run, h.get, h.set
+            engine.reads[:], engine.scales[:], engine.commands[:] = h.reads, h.scales, h.commands
+            fly = self.lib.ifs_engine_fly
+
+            def block(k0: int, k1: int) -> None:
+                if fly(ref, k0, k1):
+                    raise ExportError(f"samples {k0}-{k1} are beyond the {n} planned pilot rows")
+
+            block.keep = (h, rows, pilot, out, state, engine)  # what the C writes and reads
+            return block, rows
+
         law.keep = (pilot, out, state, engine)  # alive as long as the law
         law.outputs = out
+        law.native_loop = native_loop
         return law
 
 
@@ -163,6 +228,8 @@ def _load(path: str) -> ctypes.PyDLL:
     lib.ifs_controller_step.restype = None
     if hasattr(lib, "ifs_engine_step"):  # called with a byref() made once: no conversion
         lib.ifs_engine_step.restype = ctypes.c_int
+        lib.ifs_engine_fly.restype = ctypes.c_int
+        lib.ifs_engine_fly.argtypes = [ctypes.c_void_p, ctypes.c_longlong, ctypes.c_longlong]
     return lib
 
 
