@@ -125,6 +125,15 @@ def _late(read, n: int):
     return late
 
 
+def _reader(host, spec: FlightSpec, gusty: bool):
+    """What the loop reads each sample: the matched outputs, or in turbulence (or with the gust
+    feedforward) those and the gust (``Host.read_with_gust``), its estimate ``gust_delay_s``
+    late."""
+    if not gusty:
+        return host.read_matched
+    return _late(host.read_with_gust, round(spec.gust_delay_s / spec.dt))
+
+
 def _no_frame() -> None:
     """Stands in for the second JSBSim frame of a hold when dt_jsbsim = 0.02 s."""
 
@@ -172,10 +181,7 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
     gusty = spec.turbulence != "none" or flight_ctl.gust is not None
     law = _law(flight_ctl, tp, trim_cmd, model, limits)
     t_loop0 = time.perf_counter()
-    read = host.read_matched
-    if gusty:
-        read = _late(host.read_with_gust, round(spec.gust_delay_s / spec.dt))
-    stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt, read)
+    stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt, _reader(host, spec, gusty))
     t_loop = time.perf_counter() - t_loop0
     host_time = host.time
     if stopped:
