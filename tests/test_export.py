@@ -164,6 +164,23 @@ def test_the_compiled_loop_flies_what_the_per_sample_c_law_flies(session_design,
     assert native.saturation == stepped.saturation
 
 
+@needs_cc
+def test_in_turbulence_the_c_step_flies_in_pythons_loop_and_says_so(session_design):
+    """The compiled loop reads the six matched outputs only; a flight that reads the gust too
+    steps JSBSim from Python around the same C step, and its record says why."""
+    from ifs_testbed import flight
+    from ifs_testbed.flightspec import FlightSpec
+
+    spec = FlightSpec("b747", "elevator-doublet", feedforward="exact", feedback="2dof",
+                      turbulence="light", duration_s=4.0)
+    c, py = flight.fly(spec.replace(engine="c"), session_design), flight.fly(spec, session_design)
+    assert c.info["loop"].startswith("python (the loop reads the gust")
+    for name in ("host_theta_deg", "cmd_de", "cmd_ddlc"):
+        ref = py.history[name].to_numpy()
+        assert np.max(np.abs(c.history[name].to_numpy() - ref)) <= WHOLE_FLIGHT * np.max(
+            np.abs(ref)) + FLOOR
+
+
 def test_the_jsbsim_layout_is_checked_before_a_pointer_is_used(session_trim):
     """jsbsim_abi reads a pointer only from the objects it knows, and the nodes it reads through
     C give the binding's values."""

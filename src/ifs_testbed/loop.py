@@ -227,7 +227,9 @@ def _fly_frames(host, ff: list, law, n_sub: int, dt: float = DT,
     from .trim import ALPHA_STALL_RAD, ALTITUDE_RANGE_M
 
     native = getattr(law, "native_loop", None)
-    if native is not None and (read is None or read == host.read_matched):
+    if native is not None and not (read is None or read == host.read_matched):
+        law.loop = "python (the loop reads the gust too, which the compiled loop does not)"
+    elif native is not None:
         from .jsbsim_abi import NativeLayoutError
 
         try:
