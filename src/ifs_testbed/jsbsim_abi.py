@@ -21,6 +21,7 @@ Python (the same numbers, more time).
 from __future__ import annotations
 
 import ctypes
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -62,7 +63,9 @@ def _word(obj: object, i: int) -> int:
     return ctypes.c_void_p.from_address(id(obj) + _HEADER + _WORD * i).value or 0
 
 
-def _library():
+@functools.cache
+def _library() -> dict[str, Any]:
+    """The three entry points of the loaded binding, typed for the checks; looked up once."""
     try:
         from jsbsim import _jsbsim
         lib = ctypes.CDLL(_jsbsim.__file__)

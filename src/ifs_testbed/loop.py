@@ -33,6 +33,7 @@ from __future__ import annotations
 import gc
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -181,7 +182,8 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
     gusty = spec.turbulence != "none" or flight_ctl.gust is not None
     law = _law(flight_ctl, tp, trim_cmd, model, limits)
     t_loop0 = time.perf_counter()
-    stopped, rows, crow = _fly_frames(host, ff, law, n_sub, spec.dt, _reader(host, spec, gusty))
+    stopped, rows, crow, loop = _fly_frames(host, ff, law, n_sub, spec.dt,
+                                            _reader(host, spec, gusty))
     t_loop = time.perf_counter() - t_loop0
     host_time = host.time
     if stopped:
@@ -213,32 +215,25 @@ def fly_loaded(spec: FlightSpec, flight_ctl, tp, *, host_root: Path | None = Non
         "loop_s": t_loop,
         "real_time_factor": t[-1] / (t_loop + t_ff),
     }
-    if hasattr(law, "loop"):  # who stepped JSBSim: the exported C's loop, or Python (why)
-        info["loop"] = law.loop
+    if loop is not None:  # who stepped JSBSim: the exported C's loop, or Python (why)
+        info["loop"] = loop
     return FlightResult(hist, metrics, saturation, target.name, scenario.name, spec.condition,
                         dt_jsbsim, info)
 
 
 def _fly_frames(host, ff: list, law, n_sub: int, dt: float = DT,
-                read=None) -> tuple[str | None, list, list]:
+                read=None) -> tuple[str | None, Sequence, Sequence, str | None]:
     """Fly every row of ``ff`` through ``law`` on ``host`` (n_sub JSBSim frames per sample dt),
     reading the host with ``read`` (default ``host.read_matched``), with the garbage collector
-    off; returns (divergence message or None, host rows, commands)."""
+    off; returns (divergence message or None, host rows, commands, who stepped JSBSim: ``"c"``,
+    ``"python (<why>)"``, or None for a law that has no compiled loop)."""
     from .trim import ALPHA_STALL_RAD, ALTITUDE_RANGE_M
 
-    native = getattr(law, "native_loop", None)
-    if native is not None and not (read is None or read == host.read_matched):
-        law.loop = "python (the loop reads the gust too, which the compiled loop does not)"
-    elif native is not None:
-        from .jsbsim_abi import NativeLayoutError
-
-        try:
-            block, host_rows = native(host, n_sub)
-        except NativeLayoutError as exc:
-            law.loop = f"python ({exc})"
-        else:
-            law.loop = "c"
-            return _run_native(block, host_rows, law.outputs, len(ff), dt)
+    compiled, loop = _compiled_loop(law, host, n_sub, read)
+    if compiled is not None:
+        block, host_rows = compiled
+        return (*_run_native(block, host_rows, law.outputs, len(ff), ALPHA_STALL_RAD,
+                             ALTITUDE_RANGE_M, dt), loop)
     read, send, run = read or host.read_matched, host.set_commands_fast, host.fdm.run
     rows: list[tuple] = []
     crow: list[tuple] = []
@@ -254,20 +249,34 @@ def _fly_frames(host, ff: list, law, n_sub: int, dt: float = DT,
     finally:
         if gc_was_on:
             gc.enable()
-    return stopped, rows, crow
+    return stopped, rows, crow, loop
 
 
-def _run_native(block, rows: np.ndarray, outputs: np.ndarray, N: int,
-                dt: float = DT) -> tuple[str | None, np.ndarray, np.ndarray]:
+def _compiled_loop(law, host, n_sub: int, read) -> tuple[tuple | None, str | None]:
+    """The law's compiled loop on ``host`` (``(block, rows)``, export/engine.py) or None, and
+    who steps JSBSim: ``"c"``, ``"python (<why>)"``, or None for a law that has none."""
+    native = getattr(law, "native_loop", None)
+    if native is None:
+        return None, None
+    if read not in (None, host.read_matched):
+        return None, "python (the loop reads the gust too, which the compiled loop does not)"
+    from .jsbsim_abi import NativeLayoutError
+
+    try:
+        return native(host, n_sub), "c"
+    except NativeLayoutError as exc:
+        return None, f"python ({exc})"
+
+
+def _run_native(block, rows: np.ndarray, outputs: np.ndarray, N: int, alpha_stall: float,
+                alt_range, dt: float = DT) -> tuple[str | None, np.ndarray, np.ndarray]:
     """:func:`_run_loop` for a law whose C flies the samples itself (``--engine c``,
     export/engine.py): ``block(k0, k1)`` reads, steps, sends and runs JSBSim's frames for those
     samples, filling ``rows`` (y) and ``outputs`` (the commands first); the same checks."""
-    from .trim import ALPHA_STALL_RAD, ALTITUDE_RANGE_M
-
     for k0 in range(0, N, CHECK_EVERY):
         k1 = min(N, k0 + CHECK_EVERY)
         block(k0, k1)
-        stopped = _divergence(rows[:k1], k0, ALPHA_STALL_RAD, ALTITUDE_RANGE_M, dt)
+        stopped = _divergence(rows[:k1], k0, alpha_stall, alt_range, dt)
         if stopped:
             return stopped, rows[:k1], outputs[:k1, :len(ACTUATORS)]
     return None, rows[:N], outputs[:N, :len(ACTUATORS)]
